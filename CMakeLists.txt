@@ -1,0 +1,72 @@
+cmake_minimum_required(VERSION 3.20)
+project(kinoplan VERSION 0.1.0 DESCRIPTION "Motion planning under differential constraints" LANGUAGES CXX)
+
+# C++20 unless the caller chose a (newer) standard with -DCMAKE_CXX_STANDARD.
+if(NOT DEFINED CMAKE_CXX_STANDARD)
+  set(CMAKE_CXX_STANDARD 20)
+endif()
+if(CMAKE_CXX_STANDARD LESS 20)
+  message(FATAL_ERROR "kinoplan needs C++20 or newer, got CMAKE_CXX_STANDARD=${CMAKE_CXX_STANDARD}")
+endif()
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(KINOPLAN_BUILD_TESTS "Build the C++ tests (Catch2, CTest)" ON)
+option(KINOPLAN_BUILD_PYTHON "Build the Python extension kinoplan._core" OFF)
+option(KINOPLAN_BUILD_BENCH "Build kinoplan-bench (needs OMPL)" ON)
+option(KINOPLAN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(KinoplanDependencies)
+include(KinoplanWarnings)
+
+if(KINOPLAN_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# ---- the library: headers plus the compiled wrappers of src/ ---------------------------------
+configure_file(src/version.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/generated/version.cpp" @ONLY)
+add_library(kinoplan STATIC src/cvode.cpp "${CMAKE_CURRENT_BINARY_DIR}/generated/version.cpp")
+add_library(kinoplan::kinoplan ALIAS kinoplan)
+set_target_properties(kinoplan PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME kinoplan)
+target_compile_features(kinoplan PUBLIC cxx_std_20)
+target_include_directories(kinoplan PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(kinoplan
+  PUBLIC Eigen3::Eigen
+  PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixdense
+          $<BUILD_INTERFACE:kinoplan_warnings>)
+
+if(KINOPLAN_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests/cpp)
+endif()
+if(KINOPLAN_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(KINOPLAN_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+
+# ---- install and package config (not for the wheel, which ships only the extension) ----------
+if(NOT SKBUILD)
+  include(CMakePackageConfigHelpers)
+  install(TARGETS kinoplan EXPORT kinoplanTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY include/kinoplan DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT kinoplanTargets NAMESPACE kinoplan:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/kinoplan)
+  configure_package_config_file(cmake/kinoplanConfig.cmake.in
+    "${CMAKE_CURRENT_BINARY_DIR}/kinoplanConfig.cmake"
+    INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/kinoplan)
+  write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/kinoplanConfigVersion.cmake"
+    COMPATIBILITY SameMinorVersion)
+  install(FILES "${CMAKE_CURRENT_BINARY_DIR}/kinoplanConfig.cmake"
+                "${CMAKE_CURRENT_BINARY_DIR}/kinoplanConfigVersion.cmake"
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/kinoplan)
+endif()

@@ -1,0 +1,21 @@
+# Dependencies of kinoplan, found once here. See README "Dependencies" for why each is needed.
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(SUNDIALS 6 REQUIRED COMPONENTS cvode nvecserial sunlinsoldense sunmatrixdense)
+
+if(KINOPLAN_BUILD_BENCH)
+  # OMPL 1.5 has no imported target: wrap its variables, with SYSTEM includes so that its headers
+  # do not trip -Wpedantic.
+  find_package(ompl REQUIRED)
+  if(NOT TARGET kinoplan_ompl)
+    add_library(kinoplan_ompl INTERFACE)
+    target_include_directories(kinoplan_ompl SYSTEM INTERFACE ${OMPL_INCLUDE_DIRS})
+    target_link_libraries(kinoplan_ompl INTERFACE ${OMPL_LIBRARIES})
+  endif()
+endif()
+
+if(KINOPLAN_BUILD_TESTS)
+  find_package(Catch2 2 REQUIRED)
+  include(Catch)
+endif()

@@ -1,0 +1,258 @@
+#pragma once
+/// \file topology.hpp
+/// The topology of a state space X given in coordinates (Section 14.3.1, "Sampling theory"):
+/// each coordinate is a real interval, an angle on S^1, or part of a unit-quaternion block
+/// (four coordinates (a, b, c, d), a the scalar part, for 3-D orientations). The topology knows
+/// how to normalise a state, measure a weighted distance, interpolate along the geodesic and test
+/// bounds. It never allocates after construction.
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "kinoplan/core/errors.hpp"
+
+namespace kinoplan {
+
+inline constexpr double pi = std::numbers::pi;
+
+/// Wraps an angle to (-pi, pi].
+inline double wrap_angle(double angle) {
+  double wrapped = std::remainder(angle, 2.0 * pi);  // in [-pi, pi]
+  if (wrapped <= -pi) wrapped += 2.0 * pi;
+  return wrapped;
+}
+
+namespace detail {
+// Quaternion blocks are read and written coefficient by coefficient: a 4-block view of a short
+// fixed-size vector would make GCC warn about (unreachable) out-of-bounds packet loads.
+template <class Derived>
+Eigen::Vector4d load4(const Eigen::MatrixBase<Derived>& x, int i) {
+  return {x(i), x(i + 1), x(i + 2), x(i + 3)};
+}
+template <class Derived>
+void store4(Eigen::MatrixBase<Derived>& x, int i, const Eigen::Vector4d& q) {
+  for (int k = 0; k < 4; ++k) x(i + k) = q(k);
+}
+// True when a vector type can hold a quaternion block at all.
+template <class Derived>
+constexpr bool may_hold_quaternion =
+    Derived::SizeAtCompileTime == Eigen::Dynamic || Derived::SizeAtCompileTime >= 4;
+}  // namespace detail
+
+/// Kind of one coordinate of the state space.
+enum class CoordinateKind : std::uint8_t {
+  real,        ///< an interval of R, possibly unbounded
+  angle,       ///< S^1, represented in (-pi, pi]
+  quaternion,  ///< one of the four coordinates of a unit-quaternion block
+};
+
+/// Per-coordinate description of a state space and the operations that depend on it.
+class Topology {
+public:
+  Topology() = default;
+
+  /// `dim` unbounded real coordinates of weight 1.
+  explicit Topology(int dim) {
+    if (dim < 0) check::fail("Topology", "dim must be non-negative, got " + std::to_string(dim));
+    coordinates_.resize(static_cast<std::size_t>(dim));
+  }
+
+  int dim() const { return static_cast<int>(coordinates_.size()); }
+  CoordinateKind kind(int i) const { return at(i).kind; }
+  double lower(int i) const { return at(i).lower; }
+  double upper(int i) const { return at(i).upper; }
+  double weight(int i) const { return at(i).weight; }
+  bool is_angle(int i) const { return kind(i) == CoordinateKind::angle; }
+
+  /// Coordinate i is real with bounds [lower, upper] (either may be infinite).
+  Topology& set_real(int i, double lower = -std::numeric_limits<double>::infinity(),
+                     double upper = std::numeric_limits<double>::infinity()) {
+    if (std::isnan(lower) || std::isnan(upper) || !(lower <= upper))
+      check::fail("Topology::set_real", "bounds must satisfy lower <= upper, got [" +
+                                            check::format_number(lower) + ", " +
+                                            check::format_number(upper) + "]");
+    Coordinate& c = mutable_at(i);
+    c.kind = CoordinateKind::real;
+    c.lower = lower;
+    c.upper = upper;
+    return *this;
+  }
+
+  /// Coordinate i is an angle on S^1, kept in (-pi, pi].
+  Topology& set_angle(int i) {
+    Coordinate& c = mutable_at(i);
+    c.kind = CoordinateKind::angle;
+    c.lower = -pi;
+    c.upper = pi;
+    return *this;
+  }
+
+  /// Coordinates first..first+3 form a unit quaternion (a, b, c, d), a the scalar part.
+  Topology& set_quaternion(int first) {
+    if (first < 0 || first + 4 > dim())
+      check::fail("Topology::set_quaternion", "block [" + std::to_string(first) + ", " +
+                                                  std::to_string(first + 4) +
+                                                  ") does not fit a space of dimension " +
+                                                  std::to_string(dim()));
+    for (int k = 0; k < 4; ++k) {
+      Coordinate& c = mutable_at(first + k);
+      c.kind = CoordinateKind::quaternion;
+      c.lower = -1.0;
+      c.upper = 1.0;
+      c.block_start = first;
+    }
+    return *this;
+  }
+
+  /// Weight of coordinate i in the distance. For a quaternion block the weight of its first
+  /// coordinate scales the rotation angle.
+  Topology& set_weight(int i, double weight) {
+    check::non_negative(weight, "Topology::set_weight", "weight");
+    mutable_at(i).weight = weight;
+    return *this;
+  }
+
+  /// Brings x to its canonical representation: angles into (-pi, pi], quaternion blocks to unit
+  /// norm. Bounds of real coordinates are not enforced (that is a validity question).
+  template <class Derived>
+  void normalize(Eigen::MatrixBase<Derived>& x) const {
+    for (int i = 0; i < dim(); ++i) {
+      const Coordinate& c = coordinates_[static_cast<std::size_t>(i)];
+      if (c.kind == CoordinateKind::angle) {
+        x(i) = wrap_angle(x(i));
+      } else if (c.kind == CoordinateKind::quaternion && c.block_start == i) {
+        if constexpr (detail::may_hold_quaternion<Derived>) {
+          const Eigen::Vector4d q = detail::load4(x, i);
+          if (q.norm() > 0.0) detail::store4(x, i, q / q.norm());
+        }
+        i += 3;
+      }
+    }
+  }
+
+  /// Signed per-coordinate difference b - a on the manifold: angles take the short way
+  /// (result in (-pi, pi]). Quaternion blocks give the plain componentwise difference of b and the
+  /// representative of a in the same hemisphere.
+  template <class A, class B, class Out>
+  void difference(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b,
+                  Eigen::MatrixBase<Out>& out) const {
+    for (int i = 0; i < dim(); ++i) {
+      const Coordinate& c = coordinates_[static_cast<std::size_t>(i)];
+      if (c.kind == CoordinateKind::angle) {
+        out(i) = wrap_angle(b(i) - a(i));
+      } else if (c.kind == CoordinateKind::quaternion && c.block_start == i) {
+        if constexpr (detail::may_hold_quaternion<Out>) {
+          const Eigen::Vector4d qa = detail::load4(a, i), qb = detail::load4(b, i);
+          detail::store4(out, i, qb - (qa.dot(qb) < 0 ? -1.0 : 1.0) * qa);
+        }
+        i += 3;
+      } else {
+        out(i) = b(i) - a(i);
+      }
+    }
+  }
+
+  /// Rotation angle in [0, pi] between the orientations of two unit quaternions.
+  template <class A, class B>
+  static double quaternion_angle(const Eigen::MatrixBase<A>& qa, const Eigen::MatrixBase<B>& qb) {
+    const double cosine = std::min(1.0, std::abs(qa.dot(qb)) / (qa.norm() * qb.norm()));
+    return 2.0 * std::acos(cosine);
+  }
+
+  /// Weighted distance sqrt(sum_i (w_i d_i)^2), where d_i is the difference along the manifold
+  /// (short way round for angles, rotation angle for a quaternion block).
+  template <class A, class B>
+  double distance(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) const {
+    double sum = 0.0;
+    for (int i = 0; i < dim(); ++i) {
+      const Coordinate& c = coordinates_[static_cast<std::size_t>(i)];
+      double d;
+      if (c.kind == CoordinateKind::angle) {
+        d = wrap_angle(b(i) - a(i));
+      } else if (c.kind == CoordinateKind::quaternion && c.block_start == i) {
+        d = 0.0;
+        if constexpr (detail::may_hold_quaternion<A>)
+          d = quaternion_angle(detail::load4(a, i), detail::load4(b, i));
+        i += 3;
+      } else {
+        d = b(i) - a(i);
+      }
+      sum += c.weight * c.weight * d * d;
+    }
+    return std::sqrt(sum);
+  }
+
+  /// Point at fraction s in [0, 1] of the geodesic from a to b: straight for reals, the short way
+  /// round for angles, spherical linear interpolation (short way) for quaternion blocks.
+  template <class A, class B, class Out>
+  void interpolate(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b, double s,
+                   Eigen::MatrixBase<Out>& out) const {
+    for (int i = 0; i < dim(); ++i) {
+      const Coordinate& c = coordinates_[static_cast<std::size_t>(i)];
+      if (c.kind == CoordinateKind::angle) {
+        out(i) = wrap_angle(a(i) + s * wrap_angle(b(i) - a(i)));
+      } else if (c.kind == CoordinateKind::quaternion && c.block_start == i) {
+        if constexpr (detail::may_hold_quaternion<Out>) {
+          const Eigen::Vector4d qa = detail::load4(a, i).normalized();
+          Eigen::Vector4d qb = detail::load4(b, i).normalized();
+          double cosine = qa.dot(qb);
+          if (cosine < 0) {
+            qb = -qb;
+            cosine = -cosine;
+          }
+          if (cosine > 1.0 - 1e-12) {
+            detail::store4(out, i, ((1 - s) * qa + s * qb).normalized());
+          } else {
+            const double omega = std::acos(cosine);
+            const double sin_omega = std::sin(omega);
+            detail::store4(out, i,
+                           (std::sin((1 - s) * omega) / sin_omega) * qa +
+                               (std::sin(s * omega) / sin_omega) * qb);
+          }
+        }
+        i += 3;
+      } else {
+        out(i) = a(i) + s * (b(i) - a(i));
+      }
+    }
+  }
+
+  /// True when every real coordinate lies in its bounds (angles and quaternions always do once
+  /// normalised) and every entry is finite.
+  template <class A>
+  bool within_bounds(const Eigen::MatrixBase<A>& x) const {
+    for (int i = 0; i < dim(); ++i) {
+      const Coordinate& c = coordinates_[static_cast<std::size_t>(i)];
+      if (!std::isfinite(x(i))) return false;
+      if (c.kind == CoordinateKind::real && (x(i) < c.lower || x(i) > c.upper)) return false;
+    }
+    return true;
+  }
+
+private:
+  struct Coordinate {
+    CoordinateKind kind = CoordinateKind::real;
+    double lower = -std::numeric_limits<double>::infinity();
+    double upper = std::numeric_limits<double>::infinity();
+    double weight = 1.0;
+    int block_start = -1;  // first coordinate of the quaternion block, or -1
+  };
+
+  const Coordinate& at(int i) const {
+    if (i < 0 || i >= dim())
+      check::fail("Topology", "coordinate index " + std::to_string(i) + " out of range [0, " +
+                                  std::to_string(dim()) + ")");
+    return coordinates_[static_cast<std::size_t>(i)];
+  }
+  Coordinate& mutable_at(int i) { return const_cast<Coordinate&>(at(i)); }
+
+  std::vector<Coordinate> coordinates_;
+};
+
+}  // namespace kinoplan

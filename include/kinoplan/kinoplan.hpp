@@ -1,0 +1,21 @@
+#pragma once
+/// \file kinoplan.hpp
+/// Umbrella header: everything of kinoplan's public C++ API.
+
+#include "kinoplan/version.hpp"
+
+#include "kinoplan/core/action_set.hpp"
+#include "kinoplan/core/concepts.hpp"
+#include "kinoplan/core/errors.hpp"
+#include "kinoplan/core/sampler.hpp"
+#include "kinoplan/core/topology.hpp"
+#include "kinoplan/core/trajectory.hpp"
+
+#include "kinoplan/sim/cvode.hpp"
+#include "kinoplan/sim/exact_linear.hpp"
+#include "kinoplan/sim/integrators.hpp"
+#include "kinoplan/sim/simulate.hpp"
+
+#include "kinoplan/systems/integrator_chain.hpp"
+#include "kinoplan/systems/pendulum.hpp"
+#include "kinoplan/systems/unicycle.hpp"

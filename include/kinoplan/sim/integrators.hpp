@@ -1,0 +1,201 @@
+#pragma once
+/// \file integrators.hpp
+/// Numerical integration of x' = f(x, u) under a constant action (Section 14.3.2, "System
+/// Simulator").
+///
+/// Every integrator offers
+///
+///     State integrate(sys, x, u, duration, substeps, output)
+///
+/// which integrates over `duration` with u held constant and calls `output(k, x_k)` with the
+/// (normalised) state at each of the `substeps` equally spaced times k * duration / substeps.
+/// Fixed-step methods take exactly one step per substep; adaptive methods choose their own steps
+/// and stop exactly at every substep boundary. Angles are normalised after every step
+/// (fixed-step methods) or at every output (adaptive methods: f is periodic in its angles, so
+/// wrapping never changes the solution). Nothing here allocates for fixed-size systems.
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+
+#include "kinoplan/core/concepts.hpp"
+#include "kinoplan/core/errors.hpp"
+
+namespace kinoplan {
+
+/// An integrator usable with system S.
+template <class I, class S>
+concept IntegratorFor = System<S> && requires(I& integrator, const S& sys, const typename S::State& x,
+                                             const typename S::Action& u) {
+  { integrator.integrate(sys, x, u, 1.0, 1, [](int, const typename S::State&) {}) }
+      -> std::convertible_to<typename S::State>;
+};
+
+/// Output callback that ignores the intermediate states.
+struct DiscardOutput {
+  template <class State>
+  void operator()(int, const State&) const {}
+};
+
+/// Number of equal substeps of length <= max_step that cover `duration`.
+inline int substeps_for(double duration, double max_step) {
+  const double ratio = duration / max_step;
+  if (!(ratio < 2.0e9))
+    check::fail("simulate", "duration / step = " + check::format_number(ratio) +
+                                " substeps is too many");
+  return std::max(1, static_cast<int>(std::ceil(ratio - 1e-9)));
+}
+
+/// Integrates over `duration` with substeps of length at most `max_step` and returns the final
+/// state: the propagation primitive of the planners.
+template <System S, IntegratorFor<S> I>
+typename S::State advance(I& integrator, const S& sys, const typename S::State& x,
+                          const typename S::Action& u, double duration, double max_step) {
+  return integrator.integrate(sys, x, u, duration, substeps_for(duration, max_step), DiscardOutput{});
+}
+
+/// Shared loop of the single-step methods: Derived supplies step(sys, x, u, h).
+template <class Derived>
+struct FixedStepIntegrator {
+  template <System S, class Output>
+  typename S::State integrate(const S& sys, typename S::State x, const typename S::Action& u,
+                              double duration, int substeps, Output&& output) const {
+    const double h = duration / substeps;
+    const Topology& topology = sys.topology();
+    for (int k = 1; k <= substeps; ++k) {
+      x = static_cast<const Derived&>(*this).step(sys, x, u, h);
+      topology.normalize(x);
+      output(k, x);
+    }
+    return x;
+  }
+};
+
+/// Euler's method (14.16): x(dt) ~ x(0) + dt f(x(0), u(0)). First order.
+struct Euler : FixedStepIntegrator<Euler> {
+  static constexpr const char* name = "euler";
+  template <System S>
+  typename S::State step(const S& sys, const typename S::State& x, const typename S::Action& u,
+                         double h) const {
+    return x + h * sys.f(x, u);
+  }
+};
+
+/// Classic fourth-order Runge-Kutta (14.18)-(14.19):
+/// w1 = f(x, u), w2 = f(x + dt/2 w1, u), w3 = f(x + dt/2 w2, u), w4 = f(x + dt w3, u),
+/// x(dt) ~ x + dt/6 (w1 + 2 w2 + 2 w3 + w4). The action is constant over the step.
+struct RK4 : FixedStepIntegrator<RK4> {
+  static constexpr const char* name = "rk4";
+  template <System S>
+  typename S::State step(const S& sys, const typename S::State& x, const typename S::Action& u,
+                         double h) const {
+    using State = typename S::State;
+    const State w1 = sys.f(x, u);
+    const State w2 = sys.f(State(x + (0.5 * h) * w1), u);
+    const State w3 = sys.f(State(x + (0.5 * h) * w2), u);
+    const State w4 = sys.f(State(x + h * w3), u);
+    return x + (h / 6.0) * (w1 + 2.0 * w2 + 2.0 * w3 + w4);
+  }
+};
+
+/// Adaptive Dormand-Prince RK5(4) (Dormand and Prince 1980; Hairer, Norsett and Wanner, "Solving
+/// ODEs I", Section II.5) with local error control: a step is accepted when the RMS over i of
+/// err_i / (atol + rtol max(|x_i|, |x_new_i|)) is at most 1, and the next step is scaled by
+/// 0.9 err^(-1/5), within [0.2, 5]. The fifth-order solution is propagated (local
+/// extrapolation); the last stage is reused as the first of the next step (FSAL).
+struct RK45 {
+  static constexpr const char* name = "rk45";
+  double rtol = 1e-8;
+  double atol = 1e-10;
+  int max_steps = 10'000'000;
+
+  RK45() = default;
+  RK45(double relative_tolerance, double absolute_tolerance)
+      : rtol(relative_tolerance), atol(absolute_tolerance) {
+    check::positive(rtol, "RK45", "rtol");
+    check::positive(atol, "RK45", "atol");
+  }
+
+  template <System S, class Output>
+  typename S::State integrate(const S& sys, typename S::State x, const typename S::Action& u,
+                              double duration, int substeps, Output&& output) const {
+    using State = typename S::State;
+    // Butcher tableau of Dormand-Prince 5(4).
+    constexpr double c2 = 1.0 / 5, c3 = 3.0 / 10, c4 = 4.0 / 5, c5 = 8.0 / 9;
+    constexpr double a21 = 1.0 / 5;
+    constexpr double a31 = 3.0 / 40, a32 = 9.0 / 40;
+    constexpr double a41 = 44.0 / 45, a42 = -56.0 / 15, a43 = 32.0 / 9;
+    constexpr double a51 = 19372.0 / 6561, a52 = -25360.0 / 2187, a53 = 64448.0 / 6561,
+                     a54 = -212.0 / 729;
+    constexpr double a61 = 9017.0 / 3168, a62 = -355.0 / 33, a63 = 46732.0 / 5247,
+                     a64 = 49.0 / 176, a65 = -5103.0 / 18656;
+    constexpr double b1 = 35.0 / 384, b3 = 500.0 / 1113, b4 = 125.0 / 192, b5 = -2187.0 / 6784,
+                     b6 = 11.0 / 84;
+    // e_i = b_i - bhat_i: difference between the fifth- and fourth-order weights.
+    constexpr double e1 = 71.0 / 57600, e3 = -71.0 / 16695, e4 = 71.0 / 1920,
+                     e5 = -17253.0 / 339200, e6 = 22.0 / 525, e7 = -1.0 / 40;
+    (void)c2, (void)c3, (void)c4, (void)c5;  // time-invariant system: the nodes are not needed
+
+    const Topology& topology = sys.topology();
+    const double interval = duration / substeps;
+    State k1 = sys.f(x, u);
+    double h_try = initial_step(x, k1, interval);  // proposed step, kept across intervals
+    int steps = 0;
+    for (int k = 1; k <= substeps; ++k) {
+      double remaining = interval;
+      while (remaining > 0.0) {
+        const bool last = h_try >= remaining * (1.0 - 1e-12);
+        const double h = last ? remaining : h_try;
+        const State k2 = sys.f(State(x + h * (a21 * k1)), u);
+        const State k3 = sys.f(State(x + h * (a31 * k1 + a32 * k2)), u);
+        const State k4 = sys.f(State(x + h * (a41 * k1 + a42 * k2 + a43 * k3)), u);
+        const State k5 = sys.f(State(x + h * (a51 * k1 + a52 * k2 + a53 * k3 + a54 * k4)), u);
+        const State k6 =
+            sys.f(State(x + h * (a61 * k1 + a62 * k2 + a63 * k3 + a64 * k4 + a65 * k5)), u);
+        const State x_new = x + h * (b1 * k1 + b3 * k3 + b4 * k4 + b5 * k5 + b6 * k6);
+        const State k7 = sys.f(x_new, u);
+        const State error = h * (e1 * k1 + e3 * k3 + e4 * k4 + e5 * k5 + e6 * k6 + e7 * k7);
+        double sum = 0.0;
+        for (Eigen::Index i = 0; i < x.size(); ++i) {
+          const double scale = atol + rtol * std::max(std::abs(x(i)), std::abs(x_new(i)));
+          sum += (error(i) / scale) * (error(i) / scale);
+        }
+        const double err = x.size() > 0 ? std::sqrt(sum / static_cast<double>(x.size())) : 0.0;
+        if (!std::isfinite(err))
+          check::fail("RK45", "the solution became non-finite (is the system stiff or unstable?)");
+        const double factor = err == 0.0 ? 5.0 : std::clamp(0.9 * std::pow(err, -0.2), 0.2, 5.0);
+        if (err <= 1.0) {
+          x = x_new;
+          k1 = k7;
+          remaining = last ? 0.0 : remaining - h;
+          // A step shortened to reach the interval's end says little about the proposed one.
+          h_try = (last && h < h_try) ? std::max(h * factor, h_try * std::min(1.0, factor))
+                                      : h * factor;
+        } else {
+          h_try = h * std::max(factor, 0.1);
+        }
+        if (++steps > max_steps)
+          check::fail("RK45", "more than max_steps = " + std::to_string(max_steps) + " steps");
+      }
+      topology.normalize(x);
+      output(k, x);
+    }
+    return x;
+  }
+
+private:
+  // Starting step of Hairer-Norsett-Wanner (II.4): h0 = 0.01 ||x|| / ||f||, capped by the interval.
+  template <class State>
+  double initial_step(const State& x, const State& fx, double interval) const {
+    double d0 = 0.0, d1 = 0.0;
+    for (Eigen::Index i = 0; i < x.size(); ++i) {
+      const double scale = atol + rtol * std::abs(x(i));
+      d0 += (x(i) / scale) * (x(i) / scale);
+      d1 += (fx(i) / scale) * (fx(i) / scale);
+    }
+    const double h0 = (d0 < 1e-10 || d1 < 1e-10) ? 1e-6 : 0.01 * std::sqrt(d0 / d1);
+    return std::min(h0, interval);
+  }
+};
+
+}  // namespace kinoplan

@@ -1,0 +1,14 @@
+add_executable(kinoplan_tests
+  test_topology.cpp
+  test_samplers.cpp
+  test_trajectory.cpp
+  test_integrators.cpp
+  test_errors.cpp)
+target_link_libraries(kinoplan_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_warnings)
+catch_discover_tests(kinoplan_tests)
+
+# Counts heap allocations around the hot loop; a program of its own because it replaces the
+# global operator new.
+add_executable(kinoplan_allocation_tests test_allocation.cpp)
+target_link_libraries(kinoplan_allocation_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_warnings)
+catch_discover_tests(kinoplan_allocation_tests)
