@@ -23,6 +23,7 @@ inline constexpr double pi = std::numbers::pi;
 
 /// Wraps an angle to (-pi, pi].
 inline double wrap_angle(double angle) {
+  if (angle > -pi && angle <= pi) return angle;  // the common case, without a division
   double wrapped = std::remainder(angle, 2.0 * pi);  // in [-pi, pi]
   if (wrapped <= -pi) wrapped += 2.0 * pi;
   return wrapped;

@@ -1,0 +1,9 @@
+# kinoplan-bench: side-by-side benchmarks against OMPL on the same problems.
+add_executable(kinoplan-bench main.cpp integrate.cpp)
+target_link_libraries(kinoplan-bench PRIVATE kinoplan kinoplan_ompl kinoplan_warnings)
+if(SKBUILD)
+  # Installed with the Python package as a console command.
+  install(TARGETS kinoplan-bench DESTINATION "${SKBUILD_SCRIPTS_DIR}")
+else()
+  install(TARGETS kinoplan-bench DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()

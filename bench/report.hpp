@@ -1,0 +1,50 @@
+#pragma once
+// Results of a benchmark suite and their export (table on stdout, JSON, CSV).
+
+#include <algorithm>
+#include <chrono>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace kinoplan::bench {
+
+/// One row: the same problem measured for kinoplan and for the baseline in the same run.
+struct Comparison {
+  std::string suite;
+  std::string problem;
+  std::string metric;    // e.g. "steps/s"
+  std::string baseline;  // e.g. "OMPL control::ODEBasicSolver (RK4)"
+  double ours = 0;       // median over repeats
+  double theirs = 0;     // median over repeats
+  int repeats = 0;
+  double agreement = 0;  // |our result - baseline result|: both computed the same thing
+  double ratio() const { return theirs > 0 ? ours / theirs : 0; }
+};
+
+struct Options {
+  int repeats = 7;
+  double scale = 1.0;  // work per repeat, relative to the default
+  bool progress = true;
+};
+
+inline double median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  const std::size_t n = values.size();
+  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+/// Seconds taken by one call of `work`.
+inline double time_once(const std::function<void()>& work) {
+  const auto start = std::chrono::steady_clock::now();
+  work();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+std::vector<Comparison> run_integrate_suite(const Options& options);
+
+void print_table(const std::vector<Comparison>& rows);
+void write_json(const std::string& path, const std::vector<Comparison>& rows);
+void write_csv(const std::string& path, const std::vector<Comparison>& rows);
+
+}  // namespace kinoplan::bench

@@ -1,0 +1,19 @@
+# The Python extension kinoplan._core (pybind11 >= 2.12 from PyPI: Debian's 2.10 crashes with NumPy 2).
+find_package(Python 3.8 REQUIRED COMPONENTS Interpreter Development.Module)
+if(NOT pybind11_DIR)
+  execute_process(COMMAND "${Python_EXECUTABLE}" -m pybind11 --cmakedir
+                  OUTPUT_VARIABLE pybind11_DIR OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "pybind11 is not installed for ${Python_EXECUTABLE}: pip install 'pybind11>=2.12'")
+  endif()
+endif()
+find_package(pybind11 2.12 CONFIG REQUIRED)
+
+pybind11_add_module(_core
+  src/module.cpp
+  src/bind_basic_systems.cpp
+  src/bind_integrator_chains.cpp)
+target_link_libraries(_core PRIVATE kinoplan kinoplan_warnings)
+if(SKBUILD)
+  install(TARGETS _core DESTINATION kinoplan)
+endif()

@@ -1,0 +1,8 @@
+"""Type stubs of the compiled extension kinoplan._core."""
+
+from . import systems as systems
+
+__version__: str
+
+def version() -> str:
+    """The C++ library version."""

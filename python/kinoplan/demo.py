@@ -1,0 +1,126 @@
+"""The main job on its built-in default (``scripts/demo``, or ``python -m kinoplan.demo``).
+
+Simulates a unicycle (13.18) and a pendulum (13.65) with every integrator, prints each one's
+error against the exact solution (unicycle arcs) or a tight-tolerance CVODE reference
+(pendulum), and writes a picture of the trajectories and of the error over time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from typing import Dict, List, Optional
+
+import numpy as np
+
+import kinoplan as kp
+
+# Later issues turn this into a real planning scenario; for now the default job is the simulator.
+UNICYCLE_CONTROLS = [([1.0, 0.6], 3.0), ([1.0, -0.9], 2.5), ([-0.5, 0.4], 2.0)]
+PENDULUM_CONTROLS = [([0.0], 4.0), ([3.0], 2.0), ([0.0], 4.0)]
+INTEGRATORS = ("euler", "rk4", "rk45", "cvode")
+
+
+def unicycle_exact(x0: np.ndarray, controls, times: np.ndarray) -> np.ndarray:
+    """Closed-form unicycle motion: straight lines and circular arcs of radius u_s / u_omega."""
+    out = np.empty((len(times), 3))
+    start, state = 0.0, np.array(x0, dtype=float)
+    for u, duration in controls:
+        us, w = u
+        mask = (times >= start - 1e-12) & (times <= start + duration + 1e-12)
+        tau = times[mask] - start
+        th = state[2] + w * tau
+        if abs(w) > 1e-12:
+            out[mask, 0] = state[0] + us / w * (np.sin(th) - math.sin(state[2]))
+            out[mask, 1] = state[1] - us / w * (np.cos(th) - math.cos(state[2]))
+        else:
+            out[mask, 0] = state[0] + us * tau * math.cos(state[2])
+            out[mask, 1] = state[1] + us * tau * math.sin(state[2])
+        out[mask, 2] = th
+        th_end = state[2] + w * duration
+        if abs(w) > 1e-12:
+            state = np.array([state[0] + us / w * (math.sin(th_end) - math.sin(state[2])),
+                              state[1] - us / w * (math.cos(th_end) - math.cos(state[2])), th_end])
+        else:
+            state = state + np.array([us * duration * math.cos(state[2]), us * duration * math.sin(state[2]), 0])
+        start += duration
+    return out
+
+
+def wrapped_error(a: np.ndarray, b: np.ndarray, angle_mask: List[bool]) -> np.ndarray:
+    diff = a - b
+    for i, is_angle in enumerate(angle_mask):
+        if is_angle:
+            diff[:, i] = (diff[:, i] + math.pi) % (2 * math.pi) - math.pi
+    return np.linalg.norm(diff, axis=1)
+
+
+def run(out: str, step: float) -> Dict[str, Dict[str, float]]:
+    car = kp.systems.Unicycle()
+    pend = kp.systems.Pendulum(length=1.0, mass=1.0, gravity=9.81, drag=0.2)
+    car_x0, pend_x0 = np.array([0.0, 0.0, 0.0]), np.array([2.0, 0.0])
+    results: Dict[str, Dict[str, float]] = {"unicycle": {}, "pendulum": {}}
+    car_runs, pend_runs = {}, {}
+    reference = kp.simulate(pend, pend_x0, PENDULUM_CONTROLS, integrator="cvode", step=step, rtol=1e-12, atol=1e-14)
+    for name in INTEGRATORS:
+        traj = kp.simulate(car, car_x0, UNICYCLE_CONTROLS, integrator=name, step=step)
+        err = wrapped_error(traj.x, unicycle_exact(car_x0, UNICYCLE_CONTROLS, traj.t), car.angle_mask)
+        car_runs[name], results["unicycle"][name] = (traj, err), float(err.max())
+        traj = kp.simulate(pend, pend_x0, PENDULUM_CONTROLS, integrator=name, step=step)
+        err = wrapped_error(traj.x, reference.x, pend.angle_mask)
+        pend_runs[name], results["pendulum"][name] = (traj, err), float(err.max())
+
+    print(f"kinoplan {kp.__version__} demo: simulator, step {step}")
+    print(f"{'integrator':<12}{'unicycle max error':>22}{'pendulum max error':>22}")
+    for name in INTEGRATORS:
+        print(f"{name:<12}{results['unicycle'][name]:>22.3e}{results['pendulum'][name]:>22.3e}")
+    print("(unicycle against its closed-form arcs; pendulum against CVODE at rtol 1e-12)")
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 2, figsize=(12, 9))
+    exact = unicycle_exact(car_x0, UNICYCLE_CONTROLS, car_runs["rk4"][0].t)
+    ax = axes[0, 0]
+    ax.plot(exact[:, 0], exact[:, 1], "k-", lw=3, alpha=0.3, label="exact arcs")
+    for name in INTEGRATORS:
+        ax.plot(car_runs[name][0].x[:, 0], car_runs[name][0].x[:, 1], lw=1, label=name)
+    ax.set(title="Unicycle (13.18): path in the plane", xlabel="x", ylabel="y", aspect="equal")
+    ax.legend()
+    ax = axes[0, 1]
+    for name in INTEGRATORS:
+        ax.semilogy(car_runs[name][0].t, np.maximum(car_runs[name][1], 1e-17), label=name)
+    ax.set(title="Unicycle: error against the closed form", xlabel="t [s]", ylabel="|x - x_exact|")
+    ax.legend()
+    ax = axes[1, 0]
+    for name in INTEGRATORS:
+        traj = pend_runs[name][0]
+        ax.plot(traj.x[:, 0], traj.x[:, 1], ".", ms=1.5, label=name)
+    ax.set(title="Pendulum (13.65), drag 0.2, thrust pulse: phase portrait", xlabel="theta (wrapped)",
+           ylabel="theta_dot")
+    ax.legend(markerscale=6)
+    ax = axes[1, 1]
+    for name in INTEGRATORS:
+        ax.semilogy(pend_runs[name][0].t, np.maximum(pend_runs[name][1], 1e-17), label=name)
+    ax.set(title="Pendulum: error against CVODE (rtol 1e-12)", xlabel="t [s]", ylabel="|x - x_ref|")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    print(f"wrote {out}")
+    return results
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", default="kinoplan-demo.png", help="picture to write (PNG)")
+    parser.add_argument("--step", type=float, default=0.01, help="internal integration step")
+    args = parser.parse_args(argv)
+    run(args.out, args.step)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,137 @@
+#pragma once
+// Shared binding code: every System gets the same Python surface (properties, f, _simulate).
+
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <string>
+
+#include <kinoplan/kinoplan.hpp>
+
+namespace kinoplan::python {
+
+namespace py = pybind11;
+
+/// Converts a NumPy vector to a system's fixed- or dynamic-size vector, checking its dimension.
+template <class Vector>
+Vector to_vector(const Eigen::VectorXd& value, Eigen::Index expected, const char* where, const char* name) {
+  check::dimension(value.size(), expected, where, name);
+  Vector out = zero_vector<Vector>(expected);
+  for (Eigen::Index i = 0; i < expected; ++i) out(i) = value(i);
+  return out;
+}
+
+/// Results of a simulation as NumPy-ready matrices: times (N,), states (N, n), actions (N, m).
+struct SimulationArrays {
+  Eigen::VectorXd t;
+  Eigen::MatrixXd x;
+  Eigen::MatrixXd u;
+};
+
+template <System S>
+SimulationArrays simulate_arrays(const S& sys, const Eigen::VectorXd& x0, const Eigen::MatrixXd& controls,
+                                 const Eigen::VectorXd& durations, const std::string& integrator, double step,
+                                 bool reverse, double rtol, double atol) {
+  using State = typename S::State;
+  using Action = typename S::Action;
+  const State x = to_vector<State>(x0, sys.state_dim(), "simulate", "x0");
+  if (controls.rows() != durations.size())
+    check::fail("simulate", "controls has " + std::to_string(controls.rows()) + " actions but " +
+                                std::to_string(durations.size()) + " durations");
+  if (controls.rows() > 0 && controls.cols() != sys.action_dim())
+    check::fail("simulate", "controls[0].u has dimension " + std::to_string(controls.cols()) + ", expected " +
+                                std::to_string(sys.action_dim()));
+  ActionTrajectoryOf<S> actions;
+  for (Eigen::Index k = 0; k < controls.rows(); ++k) {
+    const std::string name = "controls[" + std::to_string(k) + "]";
+    Action u = zero_vector<Action>(sys.action_dim());
+    for (int i = 0; i < sys.action_dim(); ++i) u(i) = controls(k, i);
+    check::finite(u, "simulate", name + ".u");
+    check::positive(durations(k), "simulate", name + ".duration");
+    actions.append(u, durations(k));
+  }
+  TrajectoryOf<S> trajectory;
+  {
+    py::gil_scoped_release release;
+    trajectory = simulate_named(sys, x, actions, integrator, step, reverse, rtol, atol);
+  }
+  SimulationArrays out{Eigen::VectorXd(static_cast<Eigen::Index>(trajectory.size())),
+                       Eigen::MatrixXd(static_cast<Eigen::Index>(trajectory.size()), sys.state_dim()),
+                       Eigen::MatrixXd(static_cast<Eigen::Index>(trajectory.size()), sys.action_dim())};
+  for (std::size_t k = 0; k < trajectory.size(); ++k) {
+    const auto row = static_cast<Eigen::Index>(k);
+    out.t(row) = trajectory.times()[k];
+    out.x.row(row) = trajectory.states()[k].transpose();
+    out.u.row(row) = trajectory.actions()[k].transpose();
+  }
+  return out;
+}
+
+template <System S>
+Eigen::VectorXd evaluate_f(const S& sys, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
+  using State = typename S::State;
+  using Action = typename S::Action;
+  const State xs = to_vector<State>(x, sys.state_dim(), "f", "x");
+  const Action us = to_vector<Action>(u, sys.action_dim(), "f", "u");
+  check::finite(xs, "f", "x");
+  check::finite(us, "f", "u");
+  const State xdot = sys.f(xs, us);
+  return Eigen::VectorXd(xdot);
+}
+
+inline constexpr const char* simulate_doc =
+    "Internal: use kinoplan.simulate(system, x0, controls, ...). Returns (t, x, u) arrays.";
+
+/// The Python surface shared by every system. `Access` maps the bound object to the System it
+/// wraps (identity for plain systems, a visit for run-time-sized families).
+template <class Bound, class Access>
+void bind_system_interface(py::class_<Bound>& cls, Access access) {
+  cls.def_property_readonly("state_dim", [access](const Bound& b) { return access(b, [](const auto& s) { return s.state_dim(); }); },
+                            "Dimension n of the state x.")
+      .def_property_readonly("action_dim", [access](const Bound& b) { return access(b, [](const auto& s) { return s.action_dim(); }); },
+                             "Dimension m of the action u.")
+      .def_property_readonly("state_names", [access](const Bound& b) { return access(b, [](const auto& s) { return s.state_names(); }); },
+                             "Names of the state coordinates, in the book's symbols.")
+      .def_property_readonly("action_names", [access](const Bound& b) { return access(b, [](const auto& s) { return s.action_names(); }); },
+                             "Names of the action coordinates.")
+      .def_property_readonly("action_lower", [access](const Bound& b) {
+            return access(b, [](const auto& s) { return Eigen::VectorXd(s.action_set().lower()); }); },
+                             "Lower bounds of the action set U.")
+      .def_property_readonly("action_upper", [access](const Bound& b) {
+            return access(b, [](const auto& s) { return Eigen::VectorXd(s.action_set().upper()); }); },
+                             "Upper bounds of the action set U.")
+      .def_property_readonly("angle_mask", [access](const Bound& b) {
+            return access(b, [](const auto& s) {
+              std::vector<bool> mask;
+              for (int i = 0; i < s.topology().dim(); ++i) mask.push_back(s.topology().is_angle(i));
+              return mask;
+            }); },
+                             "For each state coordinate, whether it is an angle on S^1 (wrapped to (-pi, pi]).")
+      .def("f", [access](const Bound& b, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
+            return access(b, [&](const auto& s) { return evaluate_f(s, x, u); }); },
+           py::arg("x"), py::arg("u"), "The state transition equation x' = f(x, u).")
+      .def("_simulate", [access](const Bound& b, const Eigen::VectorXd& x0, const Eigen::MatrixXd& controls,
+                                 const Eigen::VectorXd& durations, const std::string& integrator, double step,
+                                 bool reverse, double rtol, double atol) {
+            const SimulationArrays r = access(b, [&](const auto& s) {
+              return simulate_arrays(s, x0, controls, durations, integrator, step, reverse, rtol, atol);
+            });
+            return py::make_tuple(r.t, r.x, r.u);
+          },
+           py::arg("x0"), py::arg("controls"), py::arg("durations"), py::arg("integrator"), py::arg("step"),
+           py::arg("reverse"), py::arg("rtol"), py::arg("atol"), simulate_doc);
+}
+
+/// Access for a plain system: the bound object is the system.
+struct DirectAccess {
+  template <class S, class F>
+  decltype(auto) operator()(const S& s, F&& f) const {
+    return f(s);
+  }
+};
+
+void bind_basic_systems(py::module_& systems);
+void bind_integrator_chains(py::module_& systems);
+
+}  // namespace kinoplan::python

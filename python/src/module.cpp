@@ -1,0 +1,11 @@
+// kinoplan._core: the compiled half of the Python package.
+#include "bind_system.hpp"
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "kinoplan's compiled core. Use the package `kinoplan`, not this module directly.";
+  m.attr("__version__") = kinoplan::version();
+  m.def("version", &kinoplan::version, "The C++ library version.");
+  auto systems = m.def_submodule("systems", "The differential models of Chapter 13.");
+  kinoplan::python::bind_basic_systems(systems);
+  kinoplan::python::bind_integrator_chains(systems);
+}
