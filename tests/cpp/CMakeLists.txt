@@ -8,7 +8,9 @@ target_link_libraries(kinoplan_tests PRIVATE kinoplan Catch2::Catch2WithMain kin
 catch_discover_tests(kinoplan_tests)
 
 # Counts heap allocations around the hot loop; a program of its own because it replaces the
-# global operator new.
-add_executable(kinoplan_allocation_tests test_allocation.cpp)
-target_link_libraries(kinoplan_allocation_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_warnings)
-catch_discover_tests(kinoplan_allocation_tests)
+# global operator new (not under the sanitizers, which own the allocator).
+if(NOT KINOPLAN_SANITIZE)
+  add_executable(kinoplan_allocation_tests test_allocation.cpp)
+  target_link_libraries(kinoplan_allocation_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_warnings)
+  catch_discover_tests(kinoplan_allocation_tests)
+endif()
