@@ -10,6 +10,12 @@ car = kp.systems.Unicycle()
 ok = [([0.5, 0.1], 1.0)]
 
 
+def _simulate_with(**overrides):
+    args = dict(system=car, x0=[0, 0, 0], controls=ok)
+    args.update(overrides)
+    return kp.simulate(**args)
+
+
 @pytest.mark.parametrize(
     "kwargs, match",
     [
@@ -32,10 +38,8 @@ ok = [([0.5, 0.1], 1.0)]
     ],
 )
 def test_value_errors(kwargs, match):
-    args = dict(system=car, x0=[0, 0, 0], controls=ok)
-    args.update(kwargs)
     with pytest.raises(ValueError, match=match):
-        kp.simulate(**args)
+        _simulate_with(**kwargs)
 
 
 @pytest.mark.parametrize(
@@ -50,10 +54,8 @@ def test_value_errors(kwargs, match):
     ],
 )
 def test_type_errors(kwargs, match):
-    args = dict(system=car, x0=[0, 0, 0], controls=ok)
-    args.update(kwargs)
     with pytest.raises(TypeError, match=match):
-        kp.simulate(**args)
+        _simulate_with(**kwargs)
 
 
 @pytest.mark.parametrize(
