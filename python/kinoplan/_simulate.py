@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any, Iterable, Sequence, Tuple, Union
 
@@ -109,18 +108,12 @@ def simulate(
         raise TypeError(f"simulate: system must be a kinoplan system, got {type(system).__name__}")
     if not isinstance(integrator, str):
         raise TypeError("simulate: integrator must be a string")
-    if integrator not in INTEGRATORS:
-        raise ValueError(
-            "simulate: integrator must be one of " + ", ".join(repr(n) for n in INTEGRATORS) + f", got {integrator!r}"
-        )
     try:
         x0_array = np.asarray(x0, dtype=float).reshape(-1)
     except (TypeError, ValueError) as error:
         raise TypeError(f"simulate: x0 must be numbers: {error}") from None
     step_value = _number(step, "step")
     rtol_value, atol_value = _number(rtol, "rtol"), _number(atol, "atol")
-    if not (math.isfinite(step_value) and step_value > 0):
-        raise ValueError(f"simulate: step must be positive and finite, got {step_value}")
     u_matrix, durations = _controls_to_arrays(controls, system.action_dim)
     t, x, u = system._simulate(
         x0_array, u_matrix, durations, integrator, step_value, bool(reverse), rtol_value, atol_value

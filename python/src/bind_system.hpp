@@ -44,11 +44,10 @@ SimulationArrays simulate_arrays(const S& sys, const Eigen::VectorXd& x0, const 
                                 std::to_string(sys.action_dim()));
   ActionTrajectoryOf<S> actions;
   for (Eigen::Index k = 0; k < controls.rows(); ++k) {
-    const std::string name = "controls[" + std::to_string(k) + "]";
     Action u = zero_vector<Action>(sys.action_dim());
     for (int i = 0; i < sys.action_dim(); ++i) u(i) = controls(k, i);
-    check::finite(u, "simulate", name + ".u");
-    check::positive(durations(k), "simulate", name + ".duration");
+    // Checked here so that the message names controls[k] rather than ActionTrajectory::append.
+    validate_control(sys, u, durations(k), static_cast<std::size_t>(k));
     actions.append(u, durations(k));
   }
   TrajectoryOf<S> trajectory;

@@ -260,3 +260,13 @@ TEST_CASE("dynamic-size systems simulate like fixed-size ones", "[integrators]")
   const auto xf = simulate(fixed_chain, Eigen::Matrix<double, 6, 1>(x0), af, rk4, 0.1).final_state();
   CHECK((xd - xf).norm() < 1e-14);
 }
+
+TEST_CASE("transition matrices of the double integrator", "[integrators]") {
+  // Phi(h) = [[1, h], [0, 1]], Gamma(h) = [h^2 / 2, h] for q'' = u.
+  IntegratorChain<2, 1> sys;
+  ExactLinear exact;
+  Eigen::MatrixXd phi, gamma;
+  exact.transition_matrices(sys, 0.3, phi, gamma);
+  CHECK((phi - (Eigen::Matrix2d() << 1, 0.3, 0, 1).finished()).norm() < 1e-15);
+  CHECK((gamma - Eigen::Vector2d(0.045, 0.3)).norm() < 1e-15);
+}

@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 
 #include <Eigen/Geometry>
+#include <kinoplan/core/concepts.hpp>
 #include <kinoplan/core/topology.hpp>
 
 using kinoplan::pi;
@@ -70,4 +71,18 @@ TEST_CASE("quaternion blocks: unit norm q ~ -q rotation angle slerp", "[topology
   t.normalize(unnormalised);
   CHECK(unnormalised.tail<4>().norm() == Approx(1.0));
   CHECK_THROWS_AS(t.set_quaternion(3), std::invalid_argument);
+}
+
+TEST_CASE("difference and the trivial checker and metric models", "[topology]") {
+  Topology t(2);
+  t.set_angle(1);
+  const Eigen::Vector2d a(1.0, 3.0), b(4.0, -3.0);
+  Eigen::Vector2d d;
+  t.difference(a, b, d);
+  CHECK(d(0) == Approx(3.0));
+  CHECK(d(1) == Approx(2 * pi - 6.0));  // the short way round
+  static_assert(kinoplan::ValidityChecker<kinoplan::AlwaysValid, Eigen::Vector2d>);
+  static_assert(kinoplan::Metric<kinoplan::TopologyMetric, Eigen::Vector2d>);
+  CHECK(kinoplan::AlwaysValid{}.is_valid(a));
+  CHECK(kinoplan::TopologyMetric(t).distance(a, b) == Approx(std::hypot(3.0, 2 * pi - 6.0)));
 }

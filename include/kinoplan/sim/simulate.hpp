@@ -45,6 +45,17 @@ using TrajectoryOf = StateTrajectory<S::State::RowsAtCompileTime, S::Action::Row
 template <System S>
 using ActionTrajectoryOf = ActionTrajectory<S::Action::RowsAtCompileTime>;
 
+/// Validates segment k of an action trajectory: dimension, finiteness, positive duration, u in U.
+template <System S>
+void validate_control(const S& sys, const typename S::Action& u, double duration, std::size_t k) {
+  constexpr std::string_view where = "simulate";
+  const std::string name = "controls[" + std::to_string(k) + "]";
+  check::dimension(u.size(), sys.action_dim(), where, name + ".u");
+  check::finite(u, where, name + ".u");
+  check::positive(duration, where, name + ".duration");
+  if (!sys.action_set().contains(u)) check::fail(where, name + ".u lies outside the action set U of the system");
+}
+
 /// Validates x0 and every action of u~ against the system: dimensions, finiteness, positive
 /// durations and step, and every action inside U.
 template <System S>
@@ -55,14 +66,7 @@ void validate_simulation_input(const S& sys, const typename S::State& x0,
   check::finite(x0, where, "x0");
   check::positive(internal_step, where, "step");
   std::size_t k = 0;
-  for (const auto& segment : actions.segments()) {
-    const std::string name = "controls[" + std::to_string(k++) + "]";
-    check::dimension(segment.action.size(), sys.action_dim(), where, name + ".u");
-    check::finite(segment.action, where, name + ".u");
-    check::positive(segment.duration, where, name + ".duration");
-    if (!sys.action_set().contains(segment.action))
-      check::fail(where, name + ".u lies outside the action set U of the system");
-  }
+  for (const auto& segment : actions.segments()) validate_control(sys, segment.action, segment.duration, k++);
 }
 
 /// Simulates `sys` from x0 under the action trajectory (14.1) with `integrator`. Each segment of

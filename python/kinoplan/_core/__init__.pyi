@@ -1,4 +1,4 @@
-"""Type stubs of the compiled extension kinoplan._core."""
+"""Typing interface (.pyi) of the compiled extension kinoplan._core."""
 
 from . import systems as systems
 

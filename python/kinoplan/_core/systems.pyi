@@ -1,4 +1,4 @@
-"""Type stubs of kinoplan._core.systems (re-exported as kinoplan.systems)."""
+"""Typing interface (.pyi) of kinoplan._core.systems (re-exported as kinoplan.systems)."""
 
 from typing import List, Tuple
 
