@@ -13,7 +13,7 @@ pybind11_add_module(_core
   src/module.cpp
   src/bind_basic_systems.cpp
   src/bind_integrator_chains.cpp)
-target_link_libraries(_core PRIVATE kinoplan kinoplan_warnings)
+target_link_libraries(_core PRIVATE kinoplan kinoplan_project_flags)
 if(SKBUILD)
   install(TARGETS _core DESTINATION kinoplan)
 endif()

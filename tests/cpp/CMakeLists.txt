@@ -3,14 +3,15 @@ add_executable(kinoplan_tests
   test_samplers.cpp
   test_trajectory.cpp
   test_integrators.cpp
-  test_errors.cpp)
-target_link_libraries(kinoplan_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_warnings)
+  test_errors.cpp
+  test_trig.cpp)
+target_link_libraries(kinoplan_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_project_flags)
 catch_discover_tests(kinoplan_tests)
 
 # Counts heap allocations around the hot loop; a program of its own because it replaces the
 # global operator new (not under the sanitizers, which own the allocator).
 if(NOT KINOPLAN_SANITIZE)
   add_executable(kinoplan_allocation_tests test_allocation.cpp)
-  target_link_libraries(kinoplan_allocation_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_warnings)
+  target_link_libraries(kinoplan_allocation_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_project_flags)
   catch_discover_tests(kinoplan_allocation_tests)
 endif()

@@ -82,6 +82,7 @@ public:
     c.kind = CoordinateKind::real;
     c.lower = lower;
     c.upper = upper;
+    reindex();
     return *this;
   }
 
@@ -91,6 +92,7 @@ public:
     c.kind = CoordinateKind::angle;
     c.lower = -pi;
     c.upper = pi;
+    reindex();
     return *this;
   }
 
@@ -108,6 +110,7 @@ public:
       c.upper = 1.0;
       c.block_start = first;
     }
+    reindex();
     return *this;
   }
 
@@ -123,16 +126,12 @@ public:
   /// norm. Bounds of real coordinates are not enforced (that is a validity question).
   template <class Derived>
   void normalize(Eigen::MatrixBase<Derived>& x) const {
-    for (int i = 0; i < dim(); ++i) {
-      const Coordinate& c = coordinates_[static_cast<std::size_t>(i)];
-      if (c.kind == CoordinateKind::angle) {
-        x(i) = wrap_angle(x(i));
-      } else if (c.kind == CoordinateKind::quaternion && c.block_start == i) {
-        if constexpr (detail::may_hold_quaternion<Derived>) {
-          const Eigen::Vector4d q = detail::load4(x, i);
-          if (q.norm() > 0.0) detail::store4(x, i, q / q.norm());
-        }
-        i += 3;
+    // Runs after every integration step: visits only the coordinates that need it.
+    for (const int i : angle_indices_) x(i) = wrap_angle(x(i));
+    if constexpr (detail::may_hold_quaternion<Derived>) {
+      for (const int i : quaternion_starts_) {
+        const Eigen::Vector4d q = detail::load4(x, i);
+        if (q.norm() > 0.0) detail::store4(x, i, q / q.norm());
       }
     }
   }
@@ -253,7 +252,19 @@ private:
   }
   Coordinate& mutable_at(int i) { return const_cast<Coordinate&>(at(i)); }
 
+  void reindex() {
+    angle_indices_.clear();
+    quaternion_starts_.clear();
+    for (int i = 0; i < dim(); ++i) {
+      const Coordinate& c = coordinates_[static_cast<std::size_t>(i)];
+      if (c.kind == CoordinateKind::angle) angle_indices_.push_back(i);
+      if (c.kind == CoordinateKind::quaternion && c.block_start == i) quaternion_starts_.push_back(i);
+    }
+  }
+
   std::vector<Coordinate> coordinates_;
+  std::vector<int> angle_indices_;      // coordinates of kind angle
+  std::vector<int> quaternion_starts_;  // first coordinate of each quaternion block
 };
 
 }  // namespace kinoplan

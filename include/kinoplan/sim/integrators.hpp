@@ -86,15 +86,18 @@ struct Euler : FixedStepIntegrator<Euler> {
 /// x(dt) ~ x + dt/6 (w1 + 2 w2 + 2 w3 + w4). The action is constant over the step.
 struct RK4 : FixedStepIntegrator<RK4> {
   static constexpr const char* name = "rk4";
+  // Always inlined into the stepping loop: GCC otherwise emits an out-of-line clone, and the
+  // call boundary stops the trigonometry of one step from overlapping with the next (about 10%
+  // of the unicycle's step time in `kinoplan-bench integrate`).
   template <System S>
-  typename S::State step(const S& sys, const typename S::State& x, const typename S::Action& u,
+  [[gnu::always_inline]] inline typename S::State step(const S& sys, const typename S::State& x, const typename S::Action& u,
                          double h) const {
     using State = typename S::State;
     const State w1 = sys.f(x, u);
     const State w2 = sys.f(State(x + (0.5 * h) * w1), u);
     const State w3 = sys.f(State(x + (0.5 * h) * w2), u);
     const State w4 = sys.f(State(x + h * w3), u);
-    return x + (h / 6.0) * (w1 + 2.0 * w2 + 2.0 * w3 + w4);
+    return x + (h * (1.0 / 6.0)) * (w1 + 2.0 * w2 + 2.0 * w3 + w4);
   }
 };
 

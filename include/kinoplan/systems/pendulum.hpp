@@ -17,6 +17,7 @@
 #include "kinoplan/core/action_set.hpp"
 #include "kinoplan/core/errors.hpp"
 #include "kinoplan/core/topology.hpp"
+#include "kinoplan/core/trig.hpp"
 
 namespace kinoplan::systems {
 
@@ -54,8 +55,7 @@ public:
 
   /// (13.65).
   State f(const State& x, const Action& u) const {
-    return {x(1), -(p_.gravity / p_.length) * std::sin(x(0)) - (p_.drag / p_.mass) * x(1) +
-                      u(0) / (p_.mass * p_.length)};
+    return {x(1), -gravity_over_length_ * math::sin(x(0)) - drag_over_mass_ * x(1) + thrust_gain_ * u(0)};
   }
 
   Configuration configuration(const State& x) const { return Configuration(x(0)); }
@@ -71,6 +71,10 @@ public:
 
 private:
   PendulumParameters p_;
+  // Coefficients of (13.65), computed once: g / L, k / m and 1 / (m L).
+  double gravity_over_length_ = p_.gravity / p_.length;
+  double drag_over_mass_ = p_.drag / p_.mass;
+  double thrust_gain_ = 1.0 / (p_.mass * p_.length);
   Topology topology_;
   ActionSet<1> actions_;
 };

@@ -14,6 +14,7 @@
 #include "kinoplan/core/action_set.hpp"
 #include "kinoplan/core/errors.hpp"
 #include "kinoplan/core/topology.hpp"
+#include "kinoplan/core/trig.hpp"
 
 namespace kinoplan::systems {
 
@@ -44,7 +45,9 @@ public:
 
   /// (13.18).
   State f(const State& x, const Action& u) const {
-    return {u(0) * std::cos(x(2)), u(0) * std::sin(x(2)), u(1)};
+    double sin_theta, cos_theta;
+    math::sincos(x(2), sin_theta, cos_theta);
+    return {u(0) * cos_theta, u(0) * sin_theta, u(1)};
   }
 
   Configuration configuration(const State& x) const { return x; }

@@ -1,0 +1,176 @@
+#pragma once
+/// \file trig.hpp
+/// Inline sine and cosine for the models' right-hand sides.
+///
+/// The dynamics of almost every model of Chapter 13 evaluate sin and cos of an angle several
+/// times per integration step, and a call into libm costs more than the rest of an RK4 step. These
+/// versions inline into the caller, share the argument reduction between sin and cos, and are
+/// free of side effects, so the compiler can overlap (or merge) the trigonometry of the
+/// Runge-Kutta stages.
+///
+/// Method (as in fdlibm's __kernel_sin / __kernel_cos and Cody and Waite, "Software Manual for the
+/// Elementary Functions", 1980):
+///   1. n = nearest integer to x / (pi/2) and r = x - n pi/2, with pi/2 split into parts whose
+///      products with n are exact (three 53-bit parts with FMA, four 33-bit parts without), so
+///      that r keeps full relative precision even for x within 1e-15 of a multiple of pi/2.
+///   2. On |r| <= pi/4, sin r = r + r^3 S(r^2) and cos r = 1 - r^2/2 + r^4 C(r^2) with fdlibm's
+///      degree-13 and degree-14 minimax coefficients (|error| < 2^-58 relative on the interval).
+///   3. The quadrant n mod 4 selects (+-sin r, +-cos r).
+/// Measured against long double over |x| < reduction_limit (tests/cpp/test_trig.cpp), the error
+/// is below 1.5 ulp where the target has FMA (the default build, -march=native) and below 2.5 ulp
+/// without it; outside that range, and for NaN and infinities, the functions defer to libm.
+/// One deliberate difference from libm: sin(-0) is +0.
+/// Compared with glibc's sin and cos this halves the cost of an RK4 step of the unicycle
+/// (`kinoplan-bench integrate`).
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+namespace kinoplan::math {
+
+/// |x| below which the inline reduction is exact enough; beyond it std::sin / std::cos are used.
+inline constexpr double reduction_limit = 1.0e5;
+
+namespace detail {
+
+inline constexpr double quarter_pi = 0.785398163397448279;  // pi/4 rounded down
+
+// Arguments outside the inline range go to libm through these out-of-line wrappers
+// (src/trig.cpp). They are declared const (no side effects: errno is never consulted for sin
+// and cos of finite arguments, and NaN/inf just propagate), so the compiler may merge the
+// evaluations of equal angles, e.g. in Runge-Kutta stages 2 and 3 of a model whose angle rate is
+// a control.
+[[gnu::const]] double libm_sin(double x);
+[[gnu::const]] double libm_cos(double x);
+
+/// a * b + c, fused (one rounding) where the target has FMA instructions. Without them std::fma
+/// would be a slow library call, so the plain expression is used and the callers arrange for the
+/// products to be exact where it matters.
+inline double mul_add(double a, double b, double c) {
+#if defined(__FMA__) || defined(__ARM_FEATURE_FMA)
+  return std::fma(a, b, c);
+#else
+  return a * b + c;
+#endif
+}
+
+inline std::uint64_t bits_of(double x) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  return bits;
+}
+
+inline double from_bits(std::uint64_t bits) {
+  double x;
+  std::memcpy(&x, &bits, sizeof x);
+  return x;
+}
+
+struct SinCos {
+  double sin;
+  double cos;
+};
+
+/// sin and cos of r for |r| <= pi/4 + a little (fdlibm's minimax coefficients).
+inline SinCos kernel_sincos(double r) {
+  constexpr double S1 = -1.66666666666666324348e-01, S2 = 8.33333333332248946124e-03,
+                   S3 = -1.98412698298579493134e-04, S4 = 2.75573137070700676789e-06,
+                   S5 = -2.50507602534068634195e-08, S6 = 1.58969099521155010221e-10;
+  constexpr double C1 = 4.16666666666666019037e-02, C2 = -1.38888888888741095749e-03,
+                   C3 = 2.48015872894767294178e-05, C4 = -2.75573143513906633035e-07,
+                   C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
+  // Estrin's scheme: independent linear pieces in z combined with w = z^2 and v = z^4, which
+  // keeps the dependency chain (and so the latency inside a Runge-Kutta stage) short. S and C
+  // are both of degree 5 in z, so where the compiler has vector extensions one two-lane
+  // evaluation serves both.
+  const double z = r * r;
+  const double w = z * z;
+  const double v = w * w;
+#if defined(__GNUC__) && defined(__SSE2__)
+  using Pair = double __attribute__((vector_size(16)));
+  const Pair zz = {z, z}, ww = {w, w}, vv = {v, v};
+  const Pair k1 = {S1, C1}, k2 = {S2, C2}, k3 = {S3, C3}, k4 = {S4, C4}, k5 = {S5, C5}, k6 = {S6, C6};
+  const Pair poly = vv * (zz * k6 + k5) + (ww * (zz * k4 + k3) + (zz * k2 + k1));
+  const double s_poly = poly[0], c_poly = poly[1];
+#else
+  const double s_poly = mul_add(v, mul_add(z, S6, S5), mul_add(w, mul_add(z, S4, S3), mul_add(z, S2, S1)));
+  const double c_poly = mul_add(v, mul_add(z, C6, C5), mul_add(w, mul_add(z, C4, C3), mul_add(z, C2, C1)));
+#endif
+  // r + r^3 S(z). For r = -0 this gives +0, not libm's -0: restoring the sign with copysign
+  // costs 5% of an RK4 step of the unicycle, and no dynamics depends on the sign of a zero.
+  const double sin_r = mul_add(r * z, s_poly, r);
+  // cos r = 1 - z/2 + z^2 C(z). 1 - z/2 is formed with its rounding error recovered exactly
+  // (Fast2Sum: |1| >= |z/2|), so the result stays within an ulp up to |r| = pi/4.
+  const double half_z = 0.5 * z;
+  const double one_minus_half_z = 1.0 - half_z;
+  const double rounding_lost = (1.0 - one_minus_half_z) - half_z;
+  const double cos_r = one_minus_half_z + mul_add(w, c_poly, rounding_lost);
+  return {sin_r, cos_r};
+}
+
+inline SinCos reduced_sincos(double x) {
+  constexpr double two_over_pi = 6.36619772367581382433e-01;
+  // Round to nearest integer without a libm call: adding 1.5 * 2^52 pushes the fraction out.
+  constexpr double shifter = 6755399441055744.0;
+  const double shifted = mul_add(x, two_over_pi, shifter);
+  const double n = shifted - shifter;
+  const auto quadrant = static_cast<unsigned>(bits_of(shifted)) & 3u;  // low bits of the integer n
+#if defined(__FMA__) || defined(__ARM_FEATURE_FMA)
+  // pi/2 = pio2_hi + pio2_lo + pio2_lo2 + O(2^-160). x - n pio2_hi is exact in one FMA (the
+  // result is a multiple of 2^-52 below pi/4 in magnitude); the third part matters when x is
+  // within ~1e-15 of a multiple of pi/2 and r is tiny.
+  constexpr double pio2_hi = 1.57079632679489655800e+00;
+  constexpr double pio2_lo = 6.12323399573676603587e-17;
+  constexpr double pio2_lo2 = -1.4973849048591698e-33;
+  const double r = std::fma(-n, pio2_lo2, std::fma(-n, pio2_lo, std::fma(-n, pio2_hi, x)));
+#else
+  // pi/2 split into 33-bit parts: each n * part is exact for |n| < 2^20.
+  constexpr double pio2_1 = 1.57079632673412561417e+00;
+  constexpr double pio2_2 = 6.07710050630396597660e-11;
+  constexpr double pio2_3 = 2.02226624871116645580e-21;
+  constexpr double pio2_3t = 8.47842766036889956997e-32;
+  const double r = (((x - n * pio2_1) - n * pio2_2) - n * pio2_3) - n * pio2_3t;
+#endif
+  const SinCos k = kernel_sincos(r);
+  // x = n pi/2 + r:  quadrant 0: ( s,  c)  1: ( c, -s)  2: (-s, -c)  3: (-c,  s).
+  const double sin_abs = (quadrant & 1u) ? k.cos : k.sin;
+  const double cos_abs = (quadrant & 1u) ? k.sin : k.cos;
+  const double sin_x = (quadrant & 2u) ? -sin_abs : sin_abs;
+  const double cos_x = ((quadrant + 1u) & 2u) ? -cos_abs : cos_abs;
+  return {sin_x, cos_x};
+}
+
+}  // namespace detail
+
+/// sin x and cos x together (one argument reduction).
+inline void sincos(double x, double& sin_x, double& cos_x) {
+  if (std::fabs(x) < reduction_limit) [[likely]] {
+    const detail::SinCos sc = detail::reduced_sincos(x);
+    sin_x = sc.sin;
+    cos_x = sc.cos;
+  } else {
+    sin_x = detail::libm_sin(x);
+    cos_x = detail::libm_cos(x);
+  }
+}
+
+/// sin x.
+inline double sin(double x) {
+  // Near zero no reduction is needed, and skipping it shortens the dependency chain of models
+  // whose next angle depends on this sine (the pendulum: theta' = omega, omega' ~ -sin theta).
+  if (std::fabs(x) <= detail::quarter_pi) return detail::kernel_sincos(x).sin;
+  if (std::fabs(x) < reduction_limit) [[likely]]
+    return detail::reduced_sincos(x).sin;
+  return detail::libm_sin(x);
+}
+
+/// cos x.
+inline double cos(double x) {
+  if (std::fabs(x) <= detail::quarter_pi) return detail::kernel_sincos(x).cos;
+  if (std::fabs(x) < reduction_limit) [[likely]]
+    return detail::reduced_sincos(x).cos;
+  return detail::libm_cos(x);
+}
+
+}  // namespace kinoplan::math
