@@ -4,6 +4,7 @@
 
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/base/spaces/SE2StateSpace.h>
+#include <ompl/base/spaces/SO2StateSpace.h>
 #include <ompl/control/ODESolver.h>
 #include <ompl/control/SpaceInformation.h>
 #include <ompl/control/spaces/RealVectorControlSpace.h>
@@ -109,59 +110,135 @@ Comparison compare(const std::string& problem, const Measurement& ours, const Me
   return row;
 }
 
+/// The model as an OMPL user writes it: qdot from q and the control values, with std:: maths.
+using OmplModel = void (*)(const oc::ODESolver::StateType& q, const double* u, oc::ODESolver::StateType& qdot,
+                           const void* parameters);
+
+/// Ours and OMPL's RK4 on the same system, initial state, action and steps.
+template <class S>
+Comparison compare_with_ompl(const std::string& problem, const S& sys, const typename S::State& x0,
+                             const typename S::Action& u, const ob::StateSpacePtr& space, OmplModel model,
+                             const void* model_parameters, int calls, int repeats) {
+  const Measurement ours = measure_ours(sys, x0, u, calls, repeats);
+  long evaluations = 0;
+  oc::ODESolver::ODE ode = [&evaluations, model, model_parameters](
+                               const oc::ODESolver::StateType& q, const oc::Control* c, oc::ODESolver::StateType& qdot) {
+    ++evaluations;
+    qdot.resize(q.size(), 0.0);
+    model(q, c->as<oc::RealVectorControlSpace::ControlType>()->values, qdot, model_parameters);
+  };
+  const std::vector<double> x0_values(x0.data(), x0.data() + x0.size());
+  const std::vector<double> u_values(u.data(), u.data() + u.size());
+  const Measurement theirs = measure_ompl(space, static_cast<int>(u.size()), ode, x0_values, u_values, calls,
+                                          repeats, &evaluations);
+  return compare(problem, ours, theirs, sys.topology(), repeats);
+}
+
+/// A row for a model no baseline library offers: our RK4 throughput only.
+template <class S>
+Comparison catalog_row(const std::string& problem, const S& sys, const typename S::State& x0,
+                       const typename S::Action& u, int calls, int repeats) {
+  const Measurement ours = measure_ours(sys, x0, u, calls, repeats);
+  Comparison row;
+  row.suite = "integrate";
+  row.problem = problem;
+  row.metric = "RK4 steps/s";
+  row.ours = static_cast<double>(ours.steps) / median(ours.seconds);
+  row.repeats = repeats;
+  return row;
+}
+
+/// SE(2) x (SO(2))^k, the space of a car with k trailers, with wide bounds.
+ob::StateSpacePtr planar_heading_space(int trailers) {
+  auto se2 = std::make_shared<ob::SE2StateSpace>();
+  se2->setBounds(wide_bounds(2));
+  if (trailers == 0) return se2;
+  auto space = std::make_shared<ob::CompoundStateSpace>();
+  space->addSubspace(se2, 1.0);
+  for (int i = 0; i < trailers; ++i) space->addSubspace(std::make_shared<ob::SO2StateSpace>(), 1.0);
+  return space;
+}
+
+// The baseline models, written as an OMPL user would (OMPL's demos use std::cos, std::sin, std::tan).
+void ompl_unicycle(const oc::ODESolver::StateType& q, const double* u, oc::ODESolver::StateType& qdot, const void*) {
+  qdot[0] = u[0] * std::cos(q[2]);
+  qdot[1] = u[0] * std::sin(q[2]);
+  qdot[2] = u[1];
+}
+
+void ompl_pendulum(const oc::ODESolver::StateType& q, const double* u, oc::ODESolver::StateType& qdot,
+                   const void* parameters) {
+  const auto& p = *static_cast<const systems::PendulumParameters*>(parameters);
+  qdot[0] = q[1];
+  qdot[1] = -(p.gravity / p.length) * std::sin(q[0]) - (p.drag / p.mass) * q[1] + u[0] / (p.mass * p.length);
+}
+
+void ompl_simple_car(const oc::ODESolver::StateType& q, const double* u, oc::ODESolver::StateType& qdot,
+                     const void* parameters) {
+  const double wheelbase = *static_cast<const double*>(parameters);
+  qdot[0] = u[0] * std::cos(q[2]);
+  qdot[1] = u[0] * std::sin(q[2]);
+  qdot[2] = u[0] * std::tan(u[1]) / wheelbase;
+}
+
+void ompl_trailer_car(const oc::ODESolver::StateType& q, const double* u, oc::ODESolver::StateType& qdot,
+                      const void* parameters) {
+  const auto& p = *static_cast<const systems::TrailerCarParameters*>(parameters);
+  ompl_simple_car(q, u, qdot, &p.wheelbase);
+  double speed = u[0];
+  for (std::size_t i = 1; i <= p.hitch_lengths.size(); ++i) {
+    qdot[2 + i] = speed / p.hitch_lengths[i - 1] * std::sin(q[1 + i] - q[2 + i]);
+    speed *= std::cos(q[1 + i] - q[2 + i]);
+  }
+}
+
 }  // namespace
 
 std::vector<Comparison> run_integrate_suite(const Options& options) {
   const int calls = std::max(1, static_cast<int>(std::lround(2000 * options.scale)));
+  const int repeats = options.repeats;
   std::vector<Comparison> rows;
   auto progress = [&](const std::string& what) {
-    if (options.progress) std::cerr << "[integrate] " << what << " (" << options.repeats << " repeats)\n";
+    if (options.progress) std::cerr << "[integrate] " << what << " (" << repeats << " repeats)\n";
   };
 
-  {  // Unicycle (13.18) on OMPL's SE(2).
-    progress("unicycle");
-    systems::Unicycle unicycle({2.0, 2.0});
-    const Eigen::Vector3d x0(0.0, 0.0, 0.3);
-    const Eigen::Vector2d u(1.0, 0.7);
-    const Measurement ours = measure_ours(unicycle, x0, u, calls, options.repeats);
-    long evaluations = 0;
-    auto space = std::make_shared<ob::SE2StateSpace>();
-    space->setBounds(wide_bounds(2));
-    oc::ODESolver::ODE ode = [&evaluations](const oc::ODESolver::StateType& q, const oc::Control* c,
-                                            oc::ODESolver::StateType& qdot) {
-      ++evaluations;
-      const double* v = c->as<oc::RealVectorControlSpace::ControlType>()->values;
-      qdot.resize(q.size(), 0.0);
-      qdot[0] = v[0] * std::cos(q[2]);
-      qdot[1] = v[0] * std::sin(q[2]);
-      qdot[2] = v[1];
-    };
-    const Measurement theirs =
-        measure_ompl(space, 2, ode, {x0(0), x0(1), x0(2)}, {u(0), u(1)}, calls, options.repeats, &evaluations);
-    rows.push_back(compare("unicycle (13.18)", ours, theirs, unicycle.topology(), options.repeats));
-  }
-  {  // Pendulum (13.65) with drag and thrust on R^2.
-    progress("pendulum");
-    systems::Pendulum pendulum({1.0, 1.0, 9.81, 0.1});
-    const Eigen::Vector2d x0(1.0, 0.0);
-    const Eigen::Matrix<double, 1, 1> u(0.5);
-    const Measurement ours = measure_ours(pendulum, x0, u, calls, options.repeats);
-    long evaluations = 0;
-    auto space = std::make_shared<ob::RealVectorStateSpace>(2);
-    space->setBounds(wide_bounds(2));
-    const auto p = pendulum.parameters();
-    oc::ODESolver::ODE ode = [&evaluations, p](const oc::ODESolver::StateType& q, const oc::Control* c,
-                                               oc::ODESolver::StateType& qdot) {
-      ++evaluations;
-      const double* v = c->as<oc::RealVectorControlSpace::ControlType>()->values;
-      qdot.resize(q.size(), 0.0);
-      qdot[0] = q[1];
-      qdot[1] = -(p.gravity / p.length) * std::sin(q[0]) - (p.drag / p.mass) * q[1] + v[0] / (p.mass * p.length);
-    };
-    const Measurement theirs =
-        measure_ompl(space, 1, ode, {x0(0), x0(1)}, {u(0)}, calls, options.repeats, &evaluations);
-    rows.push_back(compare("pendulum (13.65)", ours, theirs, pendulum.topology(), options.repeats));
-  }
+  progress("unicycle");
+  const systems::Unicycle unicycle({2.0, 2.0});
+  rows.push_back(compare_with_ompl("unicycle (13.18)", unicycle, Eigen::Vector3d(0.0, 0.0, 0.3),
+                                   Eigen::Vector2d(1.0, 0.7), planar_heading_space(0), ompl_unicycle, nullptr,
+                                   calls, repeats));
+
+  progress("pendulum");
+  const systems::PendulumParameters pendulum_parameters{1.0, 1.0, 9.81, 0.1};
+  const systems::Pendulum pendulum(pendulum_parameters);
+  auto pendulum_space = std::make_shared<ob::RealVectorStateSpace>(2);
+  pendulum_space->setBounds(wide_bounds(2));
+  rows.push_back(compare_with_ompl("pendulum (13.65)", pendulum, Eigen::Vector2d(1.0, 0.0),
+                                   Eigen::Matrix<double, 1, 1>(0.5), pendulum_space, ompl_pendulum,
+                                   &pendulum_parameters, calls, repeats));
+
+  progress("simple car");
+  const systems::SimpleCar car({1.5, 0.6});
+  const double wheelbase = car.parameters().wheelbase;
+  rows.push_back(compare_with_ompl("simple car (13.15)", car, Eigen::Vector3d(0.0, 0.0, 0.3),
+                                   Eigen::Vector2d(1.0, 0.4), planar_heading_space(0), ompl_simple_car, &wheelbase,
+                                   calls, repeats));
+
+  progress("car with 3 trailers");
+  const systems::TrailerCarParameters trailer_parameters{1.5, 0.6, 1.0, {1.0, 0.8, 1.2}};
+  const systems::TrailerCar trailers(trailer_parameters);
+  systems::TrailerCar::State trailer_x0(6);
+  trailer_x0 << 0.0, 0.0, 0.3, 0.2, 0.1, 0.0;
+  rows.push_back(compare_with_ompl("car, 3 trailers (13.19)", trailers, trailer_x0, Eigen::Vector2d(1.0, 0.4),
+                                   planar_heading_space(3), ompl_trailer_car, &trailer_parameters, calls, repeats));
+
+  progress("catalog");
+  const systems::SimpleCar tricycle({1.5, 1.2, systems::CarSpeeds::tricycle});
+  rows.push_back(catalog_row("tricycle (13.15)", tricycle, Eigen::Vector3d(0.0, 0.0, 0.3), Eigen::Vector2d(1.0, 0.9),
+                             calls, repeats));
+  const systems::DifferentialDrive drive({0.1, 0.5, systems::DriveForm::wheels, 10.0});
+  rows.push_back(catalog_row("differential drive (13.16)", drive, Eigen::Vector3d(0.0, 0.0, 0.3),
+                             Eigen::Vector2d(4.0, 6.0), calls, repeats));
   return rows;
 }
 

@@ -19,14 +19,19 @@
 namespace kinoplan::bench {
 
 void print_table(const std::vector<Comparison>& rows) {
-  std::cout << std::left << std::setw(20) << "problem" << std::setw(14) << "metric" << std::right
+  std::cout << std::left << std::setw(30) << "problem" << std::setw(14) << "metric" << std::right
             << std::setw(14) << "kinoplan" << std::setw(14) << "baseline" << std::setw(9) << "ratio"
             << std::setw(12) << "agreement" << "  baseline\n";
   for (const Comparison& r : rows) {
-    std::cout << std::left << std::setw(20) << r.problem << std::setw(14) << r.metric << std::right
-              << std::setw(14) << std::setprecision(4) << std::scientific << r.ours << std::setw(14) << r.theirs
-              << std::fixed << std::setprecision(2) << std::setw(8) << r.ratio() << "x" << std::scientific
-              << std::setprecision(1) << std::setw(12) << r.agreement << "  " << r.baseline << "\n";
+    std::cout << std::left << std::setw(30) << r.problem << std::setw(14) << r.metric << std::right
+              << std::setw(14) << std::setprecision(4) << std::scientific << r.ours;
+    if (r.has_baseline()) {
+      std::cout << std::setw(14) << r.theirs << std::fixed << std::setprecision(2) << std::setw(8) << r.ratio()
+                << "x" << std::scientific << std::setprecision(1) << std::setw(12) << r.agreement << "  "
+                << r.baseline << "\n";
+    } else {
+      std::cout << std::setw(14) << "-" << std::setw(9) << "-" << std::setw(12) << "-" << "  (ours only)\n";
+    }
   }
   std::cout << std::defaultfloat;
 }
@@ -50,8 +55,12 @@ void write_json(const std::string& path, const std::vector<Comparison>& rows) {
     const Comparison& r = rows[i];
     out << "    {\"suite\": " << json_string(r.suite) << ", \"problem\": " << json_string(r.problem)
         << ", \"metric\": " << json_string(r.metric) << ", \"baseline\": " << json_string(r.baseline)
-        << ", \"kinoplan\": " << r.ours << ", \"baseline_value\": " << r.theirs << ", \"ratio\": " << r.ratio()
-        << ", \"repeats\": " << r.repeats << ", \"agreement\": " << r.agreement << "}"
+        << ", \"kinoplan\": " << r.ours;
+    if (r.has_baseline())
+      out << ", \"baseline_value\": " << r.theirs << ", \"ratio\": " << r.ratio() << ", \"agreement\": " << r.agreement;
+    else
+      out << ", \"baseline_value\": null, \"ratio\": null, \"agreement\": null";
+    out << ", \"repeats\": " << r.repeats << "}"
         << (i + 1 < rows.size() ? ",\n" : "\n");
   }
   out << "  ]\n}\n";
@@ -62,8 +71,11 @@ void write_csv(const std::string& path, const std::vector<Comparison>& rows) {
   if (!out) throw std::runtime_error("cannot write " + path);
   out << std::setprecision(10) << "suite,problem,metric,baseline,kinoplan,baseline_value,ratio,repeats,agreement\n";
   for (const Comparison& r : rows)
-    out << r.suite << ",\"" << r.problem << "\"," << r.metric << ",\"" << r.baseline << "\"," << r.ours << ","
-        << r.theirs << "," << r.ratio() << "," << r.repeats << "," << r.agreement << "\n";
+    if (r.has_baseline())
+      out << r.suite << ",\"" << r.problem << "\"," << r.metric << ",\"" << r.baseline << "\"," << r.ours << ","
+          << r.theirs << "," << r.ratio() << "," << r.repeats << "," << r.agreement << "\n";
+    else
+      out << r.suite << ",\"" << r.problem << "\"," << r.metric << ",," << r.ours << ",,," << r.repeats << ",\n";
 }
 
 }  // namespace kinoplan::bench

@@ -9,7 +9,8 @@
 
 namespace kinoplan::bench {
 
-/// One row: the same problem measured for kinoplan and for the baseline in the same run.
+/// One row: the same problem measured for kinoplan and for the baseline in the same run. Rows
+/// without a baseline (an empty `baseline`: no other library has the model) report ours only.
 struct Comparison {
   std::string suite;
   std::string problem;
@@ -19,7 +20,8 @@ struct Comparison {
   double theirs = 0;     // median over repeats
   int repeats = 0;
   double agreement = 0;  // |our result - baseline result|: both computed the same thing
-  double ratio() const { return theirs > 0 ? ours / theirs : 0; }
+  bool has_baseline() const { return !baseline.empty(); }
+  double ratio() const { return has_baseline() && theirs > 0 ? ours / theirs : 0; }
 };
 
 struct Options {

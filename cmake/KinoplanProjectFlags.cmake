@@ -16,11 +16,11 @@ if(KINOPLAN_NATIVE_ARCH)
     # here and make GCC 12 emit floods of false -Wmaybe-uninitialized warnings.
     target_compile_options(kinoplan_project_flags INTERFACE -march=native -mno-avx512f)
     if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12)
-      # With AVX, GCC >= 12 reports Eigen's unreachable 4-wide packet loads from 2- and 3-vectors
-      # as out of bounds (GCC PR 106247, Eigen issue 2506). The sanitizer build of the tests
-      # (scripts/test) is compiled without KINOPLAN_NATIVE_ARCH, keeps -Warray-bounds on, and so
-      # still checks the same code for real out-of-bounds accesses.
-      target_compile_options(kinoplan_project_flags INTERFACE -Wno-array-bounds)
+      # With AVX, GCC >= 12 reports Eigen's unreachable 4-wide packet loads and stores on 2- and
+      # 3-vectors as out of bounds (GCC PR 106247, Eigen issue 2506). The sanitizer build of the
+      # tests (scripts/test) is compiled without KINOPLAN_NATIVE_ARCH, keeps both warnings on, and
+      # so still checks the same code for real out-of-bounds accesses.
+      target_compile_options(kinoplan_project_flags INTERFACE -Wno-array-bounds -Wno-stringop-overflow)
     endif()
   else()
     message(STATUS "kinoplan: the compiler does not accept -march=native; building for the default target")

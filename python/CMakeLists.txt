@@ -12,7 +12,8 @@ find_package(pybind11 2.12 CONFIG REQUIRED)
 pybind11_add_module(_core
   src/module.cpp
   src/bind_basic_systems.cpp
-  src/bind_integrator_chains.cpp)
+  src/bind_integrator_chains.cpp
+  src/bind_wheeled.cpp)
 target_link_libraries(_core PRIVATE kinoplan kinoplan_project_flags)
 if(SKBUILD)
   install(TARGETS _core DESTINATION kinoplan)

@@ -9,6 +9,7 @@
 #include "kinoplan/core/errors.hpp"
 #include "kinoplan/core/sampler.hpp"
 #include "kinoplan/core/topology.hpp"
+#include "kinoplan/core/trig.hpp"
 #include "kinoplan/core/trajectory.hpp"
 
 #include "kinoplan/sim/cvode.hpp"
@@ -17,5 +18,7 @@
 #include "kinoplan/sim/simulate.hpp"
 
 #include "kinoplan/systems/integrator_chain.hpp"
+#include "kinoplan/systems/jacobian.hpp"
 #include "kinoplan/systems/pendulum.hpp"
 #include "kinoplan/systems/unicycle.hpp"
+#include "kinoplan/systems/wheeled.hpp"

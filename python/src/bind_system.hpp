@@ -79,13 +79,24 @@ Eigen::VectorXd evaluate_f(const S& sys, const Eigen::VectorXd& x, const Eigen::
   return Eigen::VectorXd(xdot);
 }
 
+template <System S>
+py::tuple evaluate_jacobians(const S& sys, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
+  using State = typename S::State;
+  using Action = typename S::Action;
+  const State xs = to_vector<State>(x, sys.state_dim(), "jacobians", "x");
+  const Action us = to_vector<Action>(u, sys.action_dim(), "jacobians", "u");
+  check::finite(xs, "jacobians", "x");
+  check::finite(us, "jacobians", "u");
+  const auto lin = jacobians(sys, xs, us);
+  return py::make_tuple(Eigen::MatrixXd(lin.A), Eigen::MatrixXd(lin.B));
+}
+
 inline constexpr const char* simulate_doc =
     "Internal: use kinoplan.simulate(system, x0, controls, ...). Returns (t, x, u) arrays.";
 
 /// The Python surface shared by every system. `Access` maps the bound object to the System it
 /// wraps (identity for plain systems, a visit for run-time-sized families).
 template <class Bound, class Access>
-void bind_system_interface(py::class_<Bound>& cls, Access access) {
   cls.def_property_readonly("state_dim", [access](const Bound& b) { return access(b, [](const auto& s) { return s.state_dim(); }); },
                             "Dimension n of the state x.")
       .def_property_readonly("action_dim", [access](const Bound& b) { return access(b, [](const auto& s) { return s.action_dim(); }); },
@@ -110,6 +121,11 @@ void bind_system_interface(py::class_<Bound>& cls, Access access) {
       .def("f", [access](const Bound& b, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
             return access(b, [&](const auto& s) { return evaluate_f(s, x, u); }); },
            py::arg("x"), py::arg("u"), "The state transition equation x' = f(x, u).")
+      .def("jacobians", [access](const Bound& b, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
+            return access(b, [&](const auto& s) { return evaluate_jacobians(s, x, u); }); },
+           py::arg("x"), py::arg("u"),
+           "(A, B) = (df/dx, df/du) at (x, u): closed form where the model has it, central "
+           "finite differences otherwise.")
       .def("_simulate", [access](const Bound& b, const Eigen::VectorXd& x0, const Eigen::MatrixXd& controls,
                                  const Eigen::VectorXd& durations, const std::string& integrator, double step,
                                  bool reverse, double rtol, double atol) {
@@ -132,5 +148,6 @@ struct DirectAccess {
 
 void bind_basic_systems(py::module_& systems);
 void bind_integrator_chains(py::module_& systems);
+void bind_wheeled(py::module_& systems);
 
 }  // namespace kinoplan::python

@@ -8,4 +8,5 @@ PYBIND11_MODULE(_core, m) {
   auto systems = m.def_submodule("systems", "The differential models of Chapter 13.");
   kinoplan::python::bind_basic_systems(systems);
   kinoplan::python::bind_integrator_chains(systems);
+  kinoplan::python::bind_wheeled(systems);
 }

@@ -26,11 +26,16 @@ def test_integrate_exports_json_and_csv(tmp_path):
     assert "unicycle" in result.stdout
     data = json.loads(json_path.read_text())
     problems = {row["problem"]: row for row in data["results"]}
-    assert set(problems) == {"unicycle (13.18)", "pendulum (13.65)"}
-    for row in problems.values():
-        assert row["kinoplan"] > 0 and row["baseline_value"] > 0 and row["repeats"] == 3
-        # Same RK4, same step, same steps: the two libraries compute the same trajectory.
-        assert row["agreement"] < 1e-8
+    compared = {"unicycle (13.18)", "pendulum (13.65)", "simple car (13.15)", "car, 3 trailers (13.19)"}
+    assert compared <= set(problems)
+    for name, row in problems.items():
+        assert row["kinoplan"] > 0 and row["repeats"] == 3
+        if name in compared:
+            assert row["baseline_value"] > 0
+            # Same RK4, same step, same steps: the two libraries compute the same trajectory.
+            assert row["agreement"] < 1e-8
+        else:  # a model only kinoplan has
+            assert row["baseline_value"] is None and row["ratio"] is None
     assert csv_path.read_text().splitlines()[0].startswith("suite,problem,metric")
 
 

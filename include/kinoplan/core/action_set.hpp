@@ -5,6 +5,7 @@
 /// `is_finite()` is true.
 
 #include <Eigen/Core>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -50,12 +51,43 @@ public:
     finite_ = whole_set;
   }
 
-  /// u in U: inside the box, and a member of U when U is finite.
+  /// Restricts coordinate i to finitely many values inside its bounds, e.g. the Reeds-Shepp
+  /// car's speeds u_s in {-1, 0, 1} while its steering stays an interval (Section 13.1.2).
+  void restrict_values(int i, std::vector<double> values) {
+    if (i < 0 || i >= dim())
+      check::fail("ActionSet::restrict_values", "coordinate " + std::to_string(i) + " out of range [0, " +
+                                                    std::to_string(dim()) + ")");
+    if (values.empty()) check::fail("ActionSet::restrict_values", "values must not be empty");
+    for (const double v : values)
+      if (!(v >= lower_(i) && v <= upper_(i)))
+        check::fail("ActionSet::restrict_values", "value " + check::format_number(v) +
+                                                      " lies outside the bounds of coordinate " +
+                                                      std::to_string(i));
+    if (values_.size() != static_cast<std::size_t>(dim())) values_.resize(static_cast<std::size_t>(dim()));
+    values_[static_cast<std::size_t>(i)] = std::move(values);
+  }
+
+  /// The values coordinate i is restricted to (empty: the whole interval).
+  const std::vector<double>& values(int i) const {
+    static const std::vector<double> none;
+    if (i < 0 || static_cast<std::size_t>(i) >= values_.size()) return none;
+    return values_[static_cast<std::size_t>(i)];
+  }
+
+  /// u in U: inside the box, on the allowed values of restricted coordinates, and a member of U
+  /// when U is finite.
   template <class Derived>
   bool contains(const Eigen::MatrixBase<Derived>& u, double tolerance = 1e-12) const {
     if (u.size() != lower_.size()) return false;
     for (Eigen::Index i = 0; i < u.size(); ++i)
       if (!(u(i) >= lower_(i) - tolerance && u(i) <= upper_(i) + tolerance)) return false;
+    for (std::size_t i = 0; i < values_.size(); ++i) {
+      if (values_[i].empty()) continue;
+      bool allowed = false;
+      for (const double v : values_[i])
+        allowed = allowed || std::fabs(u(static_cast<Eigen::Index>(i)) - v) <= tolerance;
+      if (!allowed) return false;
+    }
     if (!finite_) return true;
     for (const Action& d : discrete_)
       if ((d - u).cwiseAbs().maxCoeff() <= tolerance) return true;
@@ -72,6 +104,7 @@ private:
   Action lower_;
   Action upper_;
   std::vector<Action> discrete_;
+  std::vector<std::vector<double>> values_;  // per coordinate; empty vector = unrestricted
   bool finite_ = false;
 };
 

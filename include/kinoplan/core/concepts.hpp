@@ -35,6 +35,28 @@ concept System = requires(const S& sys, const typename S::State& x, const typena
   { sys.action_names() } -> std::convertible_to<std::vector<std::string>>;
 };
 
+/// A system that splits f into what depends on the action alone and the rest: `prepare(u)`
+/// computes the former once (e.g. (u_s / L) tan u_phi of the simple car), and `f(x, prepared)`
+/// equals `f(x, u)`. Integrators hold an action over many steps and use it when available.
+template <class S>
+concept PreparesActions = System<S> && requires(const S& sys, const typename S::State& x,
+                                                const typename S::Action& u) {
+  typename S::PreparedAction;
+  { sys.prepare(u) } -> std::convertible_to<typename S::PreparedAction>;
+  { sys.f(x, sys.prepare(u)) } -> std::convertible_to<typename S::State>;
+};
+
+/// The held action in the form f evaluates fastest: `sys.prepare(u)` where the system offers it,
+/// u itself otherwise.
+template <System S>
+auto prepare_action(const S& sys, const typename S::Action& u) {
+  if constexpr (PreparesActions<S>) {
+    return sys.prepare(u);
+  } else {
+    return typename S::Action(u);
+  }
+}
+
 /// A linear system x' = A x + B u (13.37); the "exact" integrator requires it.
 template <class S>
 concept LinearSystem = System<S> && requires(const S& sys) {

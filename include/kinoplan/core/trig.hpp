@@ -27,6 +27,8 @@
 #include <cstdint>
 #include <cstring>
 
+#include "kinoplan/core/attributes.hpp"
+
 namespace kinoplan::math {
 
 /// |x| below which the inline reduction is exact enough; beyond it std::sin / std::cos are used.
@@ -73,7 +75,7 @@ struct SinCos {
 };
 
 /// sin and cos of r for |r| <= pi/4 + a little (fdlibm's minimax coefficients).
-inline SinCos kernel_sincos(double r) {
+KINOPLAN_ALWAYS_INLINE SinCos kernel_sincos(double r) {
   constexpr double S1 = -1.66666666666666324348e-01, S2 = 8.33333333332248946124e-03,
                    S3 = -1.98412698298579493134e-04, S4 = 2.75573137070700676789e-06,
                    S5 = -2.50507602534068634195e-08, S6 = 1.58969099521155010221e-10;
@@ -109,7 +111,7 @@ inline SinCos kernel_sincos(double r) {
   return {sin_r, cos_r};
 }
 
-inline SinCos reduced_sincos(double x) {
+KINOPLAN_ALWAYS_INLINE SinCos reduced_sincos(double x) {
   constexpr double two_over_pi = 6.36619772367581382433e-01;
   // Round to nearest integer without a libm call: adding 1.5 * 2^52 pushes the fraction out.
   constexpr double shifter = 6755399441055744.0;
@@ -144,7 +146,7 @@ inline SinCos reduced_sincos(double x) {
 }  // namespace detail
 
 /// sin x and cos x together (one argument reduction).
-inline void sincos(double x, double& sin_x, double& cos_x) {
+KINOPLAN_ALWAYS_INLINE void sincos(double x, double& sin_x, double& cos_x) {
   if (std::fabs(x) < reduction_limit) [[likely]] {
     const detail::SinCos sc = detail::reduced_sincos(x);
     sin_x = sc.sin;
@@ -156,7 +158,7 @@ inline void sincos(double x, double& sin_x, double& cos_x) {
 }
 
 /// sin x.
-inline double sin(double x) {
+KINOPLAN_ALWAYS_INLINE double sin(double x) {
   // Near zero no reduction is needed, and skipping it shortens the dependency chain of models
   // whose next angle depends on this sine (the pendulum: theta' = omega, omega' ~ -sin theta).
   if (std::fabs(x) <= detail::quarter_pi) return detail::kernel_sincos(x).sin;
@@ -166,7 +168,7 @@ inline double sin(double x) {
 }
 
 /// cos x.
-inline double cos(double x) {
+KINOPLAN_ALWAYS_INLINE double cos(double x) {
   if (std::fabs(x) <= detail::quarter_pi) return detail::kernel_sincos(x).cos;
   if (std::fabs(x) < reduction_limit) [[likely]]
     return detail::reduced_sincos(x).cos;

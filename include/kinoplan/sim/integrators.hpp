@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "kinoplan/core/attributes.hpp"
 #include "kinoplan/core/concepts.hpp"
 #include "kinoplan/core/errors.hpp"
 
@@ -62,8 +63,11 @@ struct FixedStepIntegrator {
                               double duration, int substeps, Output&& output) const {
     const double h = duration / substeps;
     const Topology& topology = sys.topology();
+    // The held action, prepared once (concepts.hpp: PreparesActions) and kept in a local, so
+    // nothing f computes from u alone is recomputed in the loop.
+    const auto held = prepare_action(sys, u);
     for (int k = 1; k <= substeps; ++k) {
-      x = static_cast<const Derived&>(*this).step(sys, x, u, h);
+      x = static_cast<const Derived&>(*this).step(sys, x, held, h);
       topology.normalize(x);
       output(k, x);
     }
@@ -74,9 +78,9 @@ struct FixedStepIntegrator {
 /// Euler's method (14.16): x(dt) ~ x(0) + dt f(x(0), u(0)). First order.
 struct Euler : FixedStepIntegrator<Euler> {
   static constexpr const char* name = "euler";
-  template <System S>
-  typename S::State step(const S& sys, const typename S::State& x, const typename S::Action& u,
-                         double h) const {
+  /// One step; `u` is the action or its prepared form (PreparesActions).
+  template <System S, class HeldAction>
+  typename S::State step(const S& sys, const typename S::State& x, const HeldAction& u, double h) const {
     return x + h * sys.f(x, u);
   }
 };
@@ -89,9 +93,10 @@ struct RK4 : FixedStepIntegrator<RK4> {
   // Always inlined into the stepping loop: GCC otherwise emits an out-of-line clone, and the
   // call boundary stops the trigonometry of one step from overlapping with the next (about 10%
   // of the unicycle's step time in `kinoplan-bench integrate`).
-  template <System S>
-  [[gnu::always_inline]] inline typename S::State step(const S& sys, const typename S::State& x, const typename S::Action& u,
-                         double h) const {
+  /// One step; `u` is the action or its prepared form (PreparesActions).
+  template <System S, class HeldAction>
+  KINOPLAN_ALWAYS_INLINE typename S::State step(const S& sys, const typename S::State& x, const HeldAction& u,
+                                                double h) const {
     using State = typename S::State;
     const State w1 = sys.f(x, u);
     const State w2 = sys.f(State(x + (0.5 * h) * w1), u);
@@ -120,9 +125,10 @@ struct RK45 {
   }
 
   template <System S, class Output>
-  typename S::State integrate(const S& sys, typename S::State x, const typename S::Action& u,
+  typename S::State integrate(const S& sys, typename S::State x, const typename S::Action& action,
                               double duration, int substeps, Output&& output) const {
     using State = typename S::State;
+    const auto u = prepare_action(sys, action);
     // Butcher tableau of Dormand-Prince 5(4).
     constexpr double c2 = 1.0 / 5, c3 = 3.0 / 10, c4 = 4.0 / 5, c5 = 8.0 / 9;
     constexpr double a21 = 1.0 / 5;
