@@ -226,8 +226,8 @@ std::vector<Comparison> run_integrate_suite(const Options& options) {
 
   progress("car with 3 trailers");
   const systems::TrailerCarParameters trailer_parameters{1.5, 0.6, 1.0, {1.0, 0.8, 1.2}};
-  const systems::TrailerCar trailers(trailer_parameters);
-  systems::TrailerCar::State trailer_x0(6);
+  const systems::BasicTrailerCar<3> trailers(trailer_parameters);
+  systems::BasicTrailerCar<3>::State trailer_x0;
   trailer_x0 << 0.0, 0.0, 0.3, 0.2, 0.1, 0.0;
   rows.push_back(compare_with_ompl("car, 3 trailers (13.19)", trailers, trailer_x0, Eigen::Vector2d(1.0, 0.4),
                                    planar_heading_space(3), ompl_trailer_car, &trailer_parameters, calls, repeats));

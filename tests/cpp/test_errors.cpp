@@ -69,3 +69,15 @@ TEST_CASE("system parameters are validated at construction", "[errors]") {
   CHECK_THROWS_WITH((Topology(2).set_real(0, 1.0, 0.0)), Contains("lower <= upper"));
   CHECK_THROWS_AS(Topology(2).set_angle(2), kinoplan::invalid_argument);
 }
+
+TEST_CASE("action sets refuse restricted values outside their bounds", "[errors]") {
+  ActionSet<2> set(Eigen::Vector2d(-1.0, -0.5), Eigen::Vector2d(1.0, 0.5));
+  CHECK_THROWS_WITH(set.restrict_values(2, {0.0}), Contains("coordinate 2"));
+  CHECK_THROWS_WITH(set.restrict_values(0, {}), Contains("empty"));
+  CHECK_THROWS_WITH(set.restrict_values(0, {0.0, 1.5}), Contains("1.5") && Contains("outside"));
+  set.restrict_values(0, {-1.0, 1.0});
+  CHECK(set.values(0) == std::vector<double>{-1.0, 1.0});
+  CHECK(set.values(1).empty());
+  CHECK(set.contains(Eigen::Vector2d(1.0, 0.3)));
+  CHECK_FALSE(set.contains(Eigen::Vector2d(0.0, 0.3)));  // 0 is not an allowed value
+}

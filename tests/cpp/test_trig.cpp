@@ -91,3 +91,28 @@ TEST_CASE("math sin and cos handle special and large arguments like libm", "[tri
     REQUIRE(m::cos(-x) == m::cos(x));
   }
 }
+
+TEST_CASE("batched sincos agrees with long double lane by lane", "[trig]") {
+  std::mt19937_64 rng(9);
+  for (const double range : {0.7, 3.2, 0.99 * kinoplan::math::reduction_limit}) {
+    std::uniform_real_distribution<double> uniform(-range, range);
+    double worst = 0.0;
+    for (int trial = 0; trial < 50000; ++trial) {
+      double x[7], s[7], c[7];
+      for (double& v : x) v = uniform(rng);
+      kinoplan::math::sincos_n(x, s, c, 7);  // one full batch and a padded tail of three
+      for (int i = 0; i < 7; ++i) {
+        worst = std::max({worst, ulps(s[i], std::sin(static_cast<long double>(x[i]))),
+                          ulps(c[i], std::cos(static_cast<long double>(x[i])))});
+      }
+    }
+    INFO("range " << range);
+    CHECK(worst < 2.5);  // the reduction without FMA, documented in trig.hpp
+  }
+  // A lane beyond the inline range sends the batch to the scalar path, which defers to libm.
+  const double x[4] = {0.1, 2e6, -0.3, 5.0};
+  double s[4], c[4];
+  kinoplan::math::sincos4(x, s, c);
+  CHECK(s[1] == std::sin(2e6));
+  CHECK(c[3] == Approx(std::cos(5.0)).epsilon(1e-15));
+}

@@ -158,6 +158,22 @@ TEST_CASE("trailer car with no trailers is the simple car and a straight tow ali
   CHECK(x1(2) - x1(3) == Approx(expected_gap).margin(1e-10));
 }
 
+TEST_CASE("trailer car with k fixed at compile time is the run-time one", "[wheeled][trailers]") {
+  const TrailerCarParameters p{1.2, 0.5, 1.0, {0.9, 1.4, 0.6}};
+  const BasicTrailerCar<3> fixed(p);
+  const TrailerCar dynamic(p);
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> uniform(-2.0, 2.0);
+  for (int trial = 0; trial < 50; ++trial) {
+    BasicTrailerCar<3>::State x;
+    for (int i = 0; i < 6; ++i) x(i) = uniform(rng);
+    const Eigen::Vector2d u(0.5 * uniform(rng), 0.2 * uniform(rng));
+    const TrailerCar::State y = x;
+    REQUIRE((Eigen::VectorXd(fixed.f(x, u)) - Eigen::VectorXd(dynamic.f(y, u))).norm() == 0.0);
+  }
+  CHECK_THROWS_WITH(BasicTrailerCar<2>(p), Contains("hitch_lengths"));
+}
+
 TEST_CASE("wheeled analytic Jacobians equal finite differences", "[wheeled][jacobian]") {
   std::mt19937_64 rng(2);
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);

@@ -175,4 +175,107 @@ KINOPLAN_ALWAYS_INLINE double cos(double x) {
   return detail::libm_cos(x);
 }
 
+/// Lane count of the batched sincos below: four doubles, one AVX register (two SSE2 registers
+/// on the baseline x86-64 target).
+inline constexpr int sincos_lanes = 4;
+
+#if defined(__GNUC__) || defined(__clang__)
+namespace detail {
+using Double4 = double __attribute__((vector_size(32)));
+using Int4 = std::int64_t __attribute__((vector_size(32)));
+
+/// kernel_sincos, lane by lane (|r| <= pi/4 + a little).
+KINOPLAN_ALWAYS_INLINE void kernel_sincos4(Double4 r, Double4& sin_r, Double4& cos_r) {
+  constexpr double S1 = -1.66666666666666324348e-01, S2 = 8.33333333332248946124e-03,
+                   S3 = -1.98412698298579493134e-04, S4 = 2.75573137070700676789e-06,
+                   S5 = -2.50507602534068634195e-08, S6 = 1.58969099521155010221e-10;
+  constexpr double C1 = 4.16666666666666019037e-02, C2 = -1.38888888888741095749e-03,
+                   C3 = 2.48015872894767294178e-05, C4 = -2.75573143513906633035e-07,
+                   C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
+  const Double4 z = r * r, w = z * z, v = w * w;
+  const Double4 s_poly = v * (z * S6 + S5) + (w * (z * S4 + S3) + (z * S2 + S1));
+  const Double4 c_poly = v * (z * C6 + C5) + (w * (z * C4 + C3) + (z * C2 + C1));
+  sin_r = (r * z) * s_poly + r;
+  const Double4 half_z = 0.5 * z;
+  const Double4 one_minus_half_z = 1.0 - half_z;
+  const Double4 rounding_lost = (1.0 - one_minus_half_z) - half_z;
+  cos_r = one_minus_half_z + (w * c_poly + rounding_lost);
+}
+
+/// reduced_sincos, lane by lane. The reduction uses the four 33-bit parts of pi/2, whose
+/// products with n are exact with or without FMA contraction.
+KINOPLAN_ALWAYS_INLINE void reduced_sincos4(Double4 x, Double4& sin_x, Double4& cos_x) {
+  constexpr double two_over_pi = 6.36619772367581382433e-01, shifter = 6755399441055744.0;
+  constexpr double pio2_1 = 1.57079632673412561417e+00, pio2_2 = 6.07710050630396597660e-11,
+                   pio2_3 = 2.02226624871116645580e-21, pio2_3t = 8.47842766036889956997e-32;
+  const Double4 shifted = x * two_over_pi + shifter;
+  const Double4 n = shifted - shifter;
+  Int4 quadrant;
+  std::memcpy(&quadrant, &shifted, sizeof quadrant);
+  quadrant &= 3;
+  const Double4 r = (((x - n * pio2_1) - n * pio2_2) - n * pio2_3) - n * pio2_3t;
+  Double4 sin_r, cos_r;
+  kernel_sincos4(r, sin_r, cos_r);
+  // Quadrant selection on the bit patterns, as in reduced_sincos.
+  Int4 s_bits, c_bits;
+  std::memcpy(&s_bits, &sin_r, sizeof s_bits);
+  std::memcpy(&c_bits, &cos_r, sizeof c_bits);
+  const Int4 swap = (quadrant & 1) != 0;  // all ones where odd
+  const Int4 sin_sign = (quadrant & 2) << 62;
+  const Int4 cos_sign = ((quadrant + 1) & 2) << 62;
+  const Int4 sin_bits = ((s_bits & ~swap) | (c_bits & swap)) ^ sin_sign;
+  const Int4 cos_bits = ((c_bits & ~swap) | (s_bits & swap)) ^ cos_sign;
+  std::memcpy(&sin_x, &sin_bits, sizeof sin_x);
+  std::memcpy(&cos_x, &cos_bits, sizeof cos_x);
+}
+}  // namespace detail
+
+/// sin and cos of sincos_lanes angles at once, lane by lane within the bounds of sincos (the
+/// reduction is the one without FMA: within 2.5 ulp). Any lane outside |x| < reduction_limit
+/// (or NaN) sends the whole batch to the scalar sincos.
+KINOPLAN_ALWAYS_INLINE void sincos4(const double* x, double* sin_x, double* cos_x) {
+  // Built lane by lane, not by a 32-byte load: the angles have usually just been stored one by
+  // one, and a wide load of narrow stores stalls on store forwarding.
+  const detail::Double4 v = {x[0], x[1], x[2], x[3]};
+  bool inside = true, small = true;
+  for (int i = 0; i < sincos_lanes; ++i) {
+    inside = inside && std::fabs(x[i]) < reduction_limit;
+    small = small && std::fabs(x[i]) <= detail::quarter_pi;
+  }
+  if (!inside) [[unlikely]] {
+    for (int i = 0; i < sincos_lanes; ++i) sincos(x[i], sin_x[i], cos_x[i]);
+    return;
+  }
+  detail::Double4 s, c;
+  // Small angles (the usual hitch angles of trailers, joint offsets) skip the reduction, which
+  // halves the latency: that matters where the next Runge-Kutta stage waits for these values.
+  if (small)
+    detail::kernel_sincos4(v, s, c);
+  else
+    detail::reduced_sincos4(v, s, c);
+  std::memcpy(sin_x, &s, sizeof s);
+  std::memcpy(cos_x, &c, sizeof c);
+}
+#else
+/// sin and cos of sincos_lanes angles (scalar fallback for compilers without vector extensions).
+inline void sincos4(const double* x, double* sin_x, double* cos_x) {
+  for (int i = 0; i < sincos_lanes; ++i) sincos(x[i], sin_x[i], cos_x[i]);
+}
+#endif
+
+/// sin and cos of n angles, sincos_lanes at a time (the tail padded with zeros).
+KINOPLAN_ALWAYS_INLINE void sincos_n(const double* x, double* sin_x, double* cos_x, int n) {
+  int i = 0;
+  for (; i + sincos_lanes <= n; i += sincos_lanes) sincos4(x + i, sin_x + i, cos_x + i);
+  if (i < n) {
+    double in[sincos_lanes] = {0.0, 0.0, 0.0, 0.0}, s[sincos_lanes], c[sincos_lanes];
+    for (int j = 0; i + j < n; ++j) in[j] = x[i + j];
+    sincos4(in, s, c);
+    for (int j = 0; i + j < n; ++j) {
+      sin_x[i + j] = s[j];
+      cos_x[i + j] = c[j];
+    }
+  }
+}
+
 }  // namespace kinoplan::math

@@ -322,23 +322,30 @@ struct TrailerCarParameters {
 ///     x' = s cos theta_0,  y' = s sin theta_0,  theta_0' = (s / L) tan u_phi,
 ///     theta_i' = (s / d_i) (prod_{j=1}^{i-1} cos(theta_{j-1} - theta_j)) sin(theta_{i-1} - theta_i).
 ///
-/// The state has run-time size 3 + k with storage for at most max_trailers, so f never allocates.
-class TrailerCar {
+/// `Trailers` fixes k at compile time (fixed-size states, the fastest); the default `TrailerCar`
+/// takes k from the parameters, with storage for at most max_trailers so that f never allocates.
+template <int Trailers = Eigen::Dynamic>
+class BasicTrailerCar {
 public:
-  static constexpr int max_trailers = 32;
-  using State = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, 3 + max_trailers, 1>;
+  static_assert(Trailers == Eigen::Dynamic || (Trailers >= 0 && Trailers <= 32), "0 to 32 trailers");
+  static constexpr int max_trailers = Trailers == Eigen::Dynamic ? 32 : Trailers;
+  static constexpr int dim_at_compile_time = Trailers == Eigen::Dynamic ? Eigen::Dynamic : 3 + Trailers;
+  using State = Eigen::Matrix<double, dim_at_compile_time, 1, Eigen::ColMajor, 3 + max_trailers, 1>;
   using Action = Eigen::Vector2d;
   using Configuration = State;
 
-  explicit TrailerCar(const TrailerCarParameters& p = {}) : p_(p) {
+  explicit BasicTrailerCar(const TrailerCarParameters& p = {}) : p_(p) {
     check::positive(p.wheelbase, "TrailerCar", "wheelbase");
     check::positive(p.max_speed, "TrailerCar", "max_speed");
     if (!(p.max_steer > 0.0 && p.max_steer < SimpleCar::half_pi))
       check::fail("TrailerCar", "max_steer must lie in (0, pi/2), got " + check::format_number(p.max_steer));
+    if (Trailers != Eigen::Dynamic && p.hitch_lengths.size() != static_cast<std::size_t>(max_trailers))
+      check::fail("TrailerCar", "hitch_lengths must have " + std::to_string(max_trailers) + " entries, got " +
+                                    std::to_string(p.hitch_lengths.size()));
     if (p.hitch_lengths.size() > static_cast<std::size_t>(max_trailers))
       check::fail("TrailerCar", "at most " + std::to_string(max_trailers) + " trailers, got " +
                                     std::to_string(p.hitch_lengths.size()));
-    inverse_hitch_.resize(static_cast<Eigen::Index>(p.hitch_lengths.size()));
+    if constexpr (Trailers == Eigen::Dynamic) inverse_hitch_.resize(static_cast<Eigen::Index>(p.hitch_lengths.size()));
     for (std::size_t i = 0; i < p.hitch_lengths.size(); ++i) {
       check::positive(p.hitch_lengths[i], "TrailerCar", "hitch_lengths[" + std::to_string(i) + "]");
       inverse_hitch_(static_cast<Eigen::Index>(i)) = 1.0 / p.hitch_lengths[i];
@@ -352,7 +359,10 @@ public:
   }
 
   const TrailerCarParameters& parameters() const { return p_; }
-  int trailers() const { return static_cast<int>(p_.hitch_lengths.size()); }
+  int trailers() const {
+    if constexpr (Trailers != Eigen::Dynamic) return Trailers;
+    return static_cast<int>(p_.hitch_lengths.size());
+  }
   int state_dim() const { return 3 + trailers(); }
   int action_dim() const { return 2; }
   const Topology& topology() const { return topology_; }
@@ -373,19 +383,22 @@ public:
   /// (13.19).
   KINOPLAN_ALWAYS_INLINE State f(const State& x, const PreparedAction& u) const {
     const int k = trailers();
-    State xdot(3 + k);
+    State xdot = zero_vector<State>(3 + k);
     double sin_theta, cos_theta;
     math::sincos(x(2), sin_theta, cos_theta);
     xdot(0) = u.speed * cos_theta;
     xdot(1) = u.speed * sin_theta;
     xdot(2) = u.turn_rate;
+    // The hitch angles theta_{i-1} - theta_i, in batches: unlike theta_0, whose rate is the
+    // constant (s / L) tan u_phi, they feed the next Runge-Kutta stage, so their latency counts.
+    double angle[max_trailers + 1], sine[max_trailers + 1], cosine[max_trailers + 1];
+    for (int i = 1; i <= k; ++i) angle[i] = x(1 + i) - x(2 + i);
+    math::sincos_n(angle + 1, sine + 1, cosine + 1, k);
     // speed = s prod_{j<i} cos(theta_{j-1} - theta_j): the speed of the hitch point of trailer i.
     double speed = u.speed;
     for (int i = 1; i <= k; ++i) {
-      double sin_gap, cos_gap;
-      math::sincos(x(1 + i) - x(2 + i), sin_gap, cos_gap);
-      xdot(2 + i) = speed * inverse_hitch_(i - 1) * sin_gap;
-      speed *= cos_gap;
+      xdot(2 + i) = speed * inverse_hitch_(i - 1) * sine[i];
+      speed *= cosine[i];
     }
     return xdot;
   }
@@ -402,9 +415,12 @@ public:
 private:
   TrailerCarParameters p_;
   double inverse_wheelbase_ = 1.0 / p_.wheelbase;
-  Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, max_trailers, 1> inverse_hitch_;
+  Eigen::Matrix<double, Trailers, 1, Eigen::ColMajor, max_trailers, 1> inverse_hitch_;
   Topology topology_;
   ActionSet<2> actions_;
 };
+
+/// The car with k trailers, k given at run time.
+using TrailerCar = BasicTrailerCar<>;
 
 }  // namespace kinoplan::systems
