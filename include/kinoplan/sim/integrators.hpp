@@ -98,11 +98,24 @@ struct RK4 : FixedStepIntegrator<RK4> {
   KINOPLAN_ALWAYS_INLINE typename S::State step(const S& sys, const typename S::State& x, const HeldAction& u,
                                                 double h) const {
     using State = typename S::State;
+    // The stages are formed coefficient by coefficient rather than with Eigen's packet
+    // arithmetic: f has just written w one coefficient at a time, and a 16- or 32-byte load of
+    // such a vector misses store-to-load forwarding on x86, which cost a third of the step time
+    // of even-sized states (pendulum, trailers) in `kinoplan-bench integrate`.
+    auto stage = [&x](const State& w, double c) {
+      State out = x;
+      for (Eigen::Index i = 0; i < x.size(); ++i) out.coeffRef(i) = x.coeff(i) + c * w.coeff(i);
+      return out;
+    };
     const State w1 = sys.f(x, u);
-    const State w2 = sys.f(State(x + (0.5 * h) * w1), u);
-    const State w3 = sys.f(State(x + (0.5 * h) * w2), u);
-    const State w4 = sys.f(State(x + h * w3), u);
-    return x + (h * (1.0 / 6.0)) * (w1 + 2.0 * w2 + 2.0 * w3 + w4);
+    const State w2 = sys.f(stage(w1, 0.5 * h), u);
+    const State w3 = sys.f(stage(w2, 0.5 * h), u);
+    const State w4 = sys.f(stage(w3, h), u);
+    State next = x;
+    const double c = h * (1.0 / 6.0);
+    for (Eigen::Index i = 0; i < x.size(); ++i)
+      next.coeffRef(i) = x.coeff(i) + c * (w1.coeff(i) + 2.0 * w2.coeff(i) + 2.0 * w3.coeff(i) + w4.coeff(i));
+    return next;
   }
 };
 
