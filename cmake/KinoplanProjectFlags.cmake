@@ -16,11 +16,14 @@ if(KINOPLAN_NATIVE_ARCH)
     # here and make GCC 12 emit floods of false -Wmaybe-uninitialized warnings.
     target_compile_options(kinoplan_project_flags INTERFACE -march=native -mno-avx512f)
     if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12)
-      # With AVX, GCC >= 12 reports Eigen's unreachable 4-wide packet loads and stores on 2- and
-      # 3-vectors as out of bounds (GCC PR 106247, Eigen issue 2506). The sanitizer build of the
+      # With AVX, GCC >= 12 reports Eigen's unreachable 4-wide packet loads, stores and copies on
+      # 2- and 3-vectors as out of bounds (GCC PR 106247, Eigen issue 2506). The sanitizer build of the
       # tests (scripts/test) is compiled without KINOPLAN_NATIVE_ARCH, keeps both warnings on, and
       # so still checks the same code for real out-of-bounds accesses.
-      target_compile_options(kinoplan_project_flags INTERFACE -Wno-array-bounds -Wno-stringop-overflow)
+      set(_kinoplan_false_positives -Wno-array-bounds -Wno-stringop-overflow -Wno-stringop-overread)
+      target_compile_options(kinoplan_project_flags INTERFACE ${_kinoplan_false_positives})
+      # The Python module is linked with LTO, where these warnings are emitted again.
+      target_link_options(kinoplan_project_flags INTERFACE ${_kinoplan_false_positives})
     endif()
   else()
     message(STATUS "kinoplan: the compiler does not accept -march=native; building for the default target")
