@@ -13,7 +13,10 @@ pybind11_add_module(_core
   src/module.cpp
   src/bind_basic_systems.cpp
   src/bind_integrator_chains.cpp
-  src/bind_wheeled.cpp)
+  src/bind_newton_euler.cpp
+  src/bind_wheeled.cpp
+  src/bind_phase_models.cpp
+  src/bind_lagrangian_games.cpp)
 target_link_libraries(_core PRIVATE kinoplan kinoplan_project_flags)
 if(SKBUILD)
   install(TARGETS _core DESTINATION kinoplan)

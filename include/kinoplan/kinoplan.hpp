@@ -17,8 +17,13 @@
 #include "kinoplan/sim/integrators.hpp"
 #include "kinoplan/sim/simulate.hpp"
 
+#include "kinoplan/systems/games.hpp"
 #include "kinoplan/systems/integrator_chain.hpp"
 #include "kinoplan/systems/jacobian.hpp"
+#include "kinoplan/systems/lagrangian.hpp"
+#include "kinoplan/systems/newton_euler.hpp"
 #include "kinoplan/systems/pendulum.hpp"
+#include "kinoplan/systems/phase_space.hpp"
 #include "kinoplan/systems/unicycle.hpp"
+#include "kinoplan/systems/velocity_constraints.hpp"
 #include "kinoplan/systems/wheeled.hpp"

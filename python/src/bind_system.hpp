@@ -97,6 +97,7 @@ inline constexpr const char* simulate_doc =
 /// The Python surface shared by every system. `Access` maps the bound object to the System it
 /// wraps (identity for plain systems, a visit for run-time-sized families).
 template <class Bound, class Access>
+void bind_system_interface(py::class_<Bound>& cls, Access access) {
   cls.def_property_readonly("state_dim", [access](const Bound& b) { return access(b, [](const auto& s) { return s.state_dim(); }); },
                             "Dimension n of the state x.")
       .def_property_readonly("action_dim", [access](const Bound& b) { return access(b, [](const auto& s) { return s.action_dim(); }); },
@@ -148,6 +149,9 @@ struct DirectAccess {
 
 void bind_basic_systems(py::module_& systems);
 void bind_integrator_chains(py::module_& systems);
+void bind_newton_euler(py::module_& systems);
 void bind_wheeled(py::module_& systems);
+void bind_phase_models(py::module_& systems);
+void bind_lagrangian_games(py::module_& systems, py::module_& games);
 
 }  // namespace kinoplan::python

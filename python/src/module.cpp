@@ -8,5 +8,9 @@ PYBIND11_MODULE(_core, m) {
   auto systems = m.def_submodule("systems", "The differential models of Chapter 13.");
   kinoplan::python::bind_basic_systems(systems);
   kinoplan::python::bind_integrator_chains(systems);
+  kinoplan::python::bind_newton_euler(systems);
   kinoplan::python::bind_wheeled(systems);
+  kinoplan::python::bind_phase_models(systems);
+  auto games = m.def_submodule("games", "The differential games of Section 13.5: x' = f(x, u, v).");
+  kinoplan::python::bind_lagrangian_games(systems, games);
 }

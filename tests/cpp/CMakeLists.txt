@@ -4,7 +4,11 @@ add_executable(kinoplan_tests
   test_trajectory.cpp
   test_integrators.cpp
   test_errors.cpp
+  test_models_newton_euler.cpp
+  test_models_phase.cpp
   test_wheeled.cpp
+  test_lagrangian.cpp
+  test_games.cpp
   test_trig.cpp)
 target_link_libraries(kinoplan_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_project_flags)
 catch_discover_tests(kinoplan_tests)

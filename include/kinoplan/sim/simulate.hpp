@@ -111,8 +111,9 @@ TrajectoryOf<S> simulate(const S& sys, const typename S::State& x0, const Action
   } else {
     run(sys);
   }
-  const typename S::Action last_action =
-      actions.empty() ? zero_vector<typename S::Action>(sys.action_dim()) : actions.segments().back().action;
+  // Both branches as S::Action: it may differ from the trajectory's Action type (bounded storage).
+  const typename S::Action last_action = actions.empty() ? zero_vector<typename S::Action>(sys.action_dim())
+                                                         : typename S::Action(actions.segments().back().action);
   trajectory.push_back(direction * elapsed, x, last_action);
   return trajectory;
 }

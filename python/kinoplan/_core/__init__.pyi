@@ -1,5 +1,6 @@
 """Typing interface (.pyi) of the compiled extension kinoplan._core."""
 
+from . import games as games
 from . import systems as systems
 
 __version__: str
