@@ -19,11 +19,11 @@
 namespace kinoplan::bench {
 
 void print_table(const std::vector<Comparison>& rows) {
-  std::cout << std::left << std::setw(30) << "problem" << std::setw(14) << "metric" << std::right
+  std::cout << std::left << std::setw(34) << "problem" << std::setw(14) << "metric" << std::right
             << std::setw(14) << "kinoplan" << std::setw(14) << "baseline" << std::setw(9) << "ratio"
             << std::setw(12) << "agreement" << "  baseline\n";
   for (const Comparison& r : rows) {
-    std::cout << std::left << std::setw(30) << r.problem << std::setw(14) << r.metric << std::right
+    std::cout << std::left << std::setw(34) << r.problem << std::setw(14) << r.metric << std::right
               << std::setw(14) << std::setprecision(4) << std::scientific << r.ours;
     if (r.has_baseline()) {
       std::cout << std::setw(14) << r.theirs << std::fixed << std::setprecision(2) << std::setw(8) << r.ratio()

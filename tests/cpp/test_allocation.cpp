@@ -1,6 +1,14 @@
 // The hot loop of the simulator (propagate a fixed-size system) never touches the heap.
 #include <catch2/catch.hpp>
 
+// Replacing the global operator new/delete with malloc/free makes GCC 12 at -O3 report false
+// -Wmismatched-new-delete (it pairs its built-in notion of new with our free) and -Wrestrict (in
+// inlined std::string concatenation, GCC PR 105329). Both concern this test's scaffolding only.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#pragma GCC diagnostic ignored "-Wrestrict"
+#endif
+
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -43,4 +51,47 @@ TEST_CASE("advance allocates nothing for fixed-size systems", "[allocation]") {
   }
   CHECK(allocations.load() - before == 0);
   CHECK(std::isfinite(x.sum() + p.sum() + c.sum()));
+}
+
+namespace {
+/// Heap allocations made by `work` (run once beforehand so that lazy caches are filled).
+template <class Work>
+long allocations_of(Work&& work) {
+  work();
+  const long before = allocations.load();
+  work();
+  return allocations.load() - before;
+}
+}  // namespace
+
+TEST_CASE("the catalog's run-time-sized models propagate without allocating", "[allocation]") {
+  // Their states have bounded storage (Eigen's MaxRows), so RK4 and RK45 stay on the stack.
+  RK4 rk4;
+  RK45 rk45;
+  const systems::TrailerCar trailers({1.0, 0.6, 1.0, {1.0, 0.8, 1.2, 0.9}});
+  systems::TrailerCar::State xt = systems::TrailerCar::State::Zero(7);
+  CHECK(allocations_of([&] {
+          xt = advance(rk4, trailers, xt, Eigen::Vector2d(1.0, 0.3), 1.0, 0.01);
+          xt = advance(rk45, trailers, xt, Eigen::Vector2d(-1.0, 0.1), 1.0, 0.01);
+        }) == 0);
+  const systems::RigidBody3D body(2.0, Eigen::Vector3d(1, 2, 3).asDiagonal(),
+                                  {systems::Thruster{{0, 0, 0}, {1, 0, 0}, 1.0},
+                                   systems::Thruster{{1, 0, 0}, {0, 1, 0}, 1.0}});
+  systems::RigidBody3D::State xb = systems::RigidBody3D::State::Zero();
+  xb(6) = 1.0;
+  systems::RigidBody3D::Action thrust(2);
+  thrust << 0.5, 0.2;
+  CHECK(allocations_of([&] {
+          xb = advance(rk4, body, xb, thrust, 1.0, 0.01);
+          xb = advance(rk45, body, xb, thrust, 1.0, 0.01);
+        }) == 0);
+  const systems::PlanarArm arm({{1.0, 0.8, 0.6}, {0.5, 0.4, 0.3}, {1.0, 0.8, 0.6}, {0.1, 0.08, 0.06}});
+  systems::PlanarArm::State xa = systems::PlanarArm::State::Zero(6);
+  systems::PlanarArm::Action torque(3);
+  torque << 0.3, 0.2, 0.1;
+  CHECK(allocations_of([&] { xa = advance(rk4, arm, xa, torque, 0.5, 0.01); }) == 0);
+  const systems::SimpleCar car({1.5, 0.6, systems::CarSpeeds::reeds_shepp});
+  Eigen::Vector3d xc = Eigen::Vector3d::Zero();
+  CHECK(allocations_of([&] { xc = advance(rk4, car, xc, Eigen::Vector2d(-1.0, 0.6), 1.0, 0.01); }) == 0);
+  CHECK(std::isfinite(xt.sum() + xb.sum() + xa.sum() + xc.sum()));
 }

@@ -131,7 +131,8 @@ public:
     if constexpr (detail::may_hold_quaternion<Derived>) {
       for (const int i : quaternion_starts_) {
         const Eigen::Vector4d q = detail::load4(x, i);
-        if (q.norm() > 0.0) detail::store4(x, i, q / q.norm());
+        const double squared_norm = q.squaredNorm();
+        if (squared_norm > 0.0) detail::store4(x, i, q * (1.0 / std::sqrt(squared_norm)));
       }
     }
   }

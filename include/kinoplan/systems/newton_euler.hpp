@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "kinoplan/core/action_set.hpp"
+#include "kinoplan/core/attributes.hpp"
 #include "kinoplan/core/errors.hpp"
 #include "kinoplan/core/topology.hpp"
 #include "kinoplan/core/trig.hpp"
@@ -348,18 +349,32 @@ public:
     return {force, torque};
   }
 
-  /// (13.81), (13.98) and the corrected (13.103); see the class comment.
-  State f(const State& x, const Action& u) const {
+  /// What f needs of the thrusts u: the body-frame acceleration F / m and moment of the
+  /// thrusters (body_wrench), computed once for an action held over many steps.
+  struct PreparedAction {
+    Eigen::Vector3d acceleration_body;
+    Eigen::Vector3d torque;
+  };
+
+  PreparedAction prepare(const Action& u) const {
     const auto [force_body, torque] = body_wrench(u);
+    return {inverse_mass_ * force_body, torque};
+  }
+
+  State f(const State& x, const Action& u) const { return f(x, prepare(u)); }
+
+  /// (13.81), (13.98) and the corrected (13.103); see the class comment.
+  KINOPLAN_ALWAYS_INLINE State f(const State& x, const PreparedAction& u) const {
     const double a = x(6), b = x(7), c = x(8), d = x(9);
     const Eigen::Vector3d omega(x(10), x(11), x(12));
     // R(h) F / m without forming R: with q = (b, c, d) and n = |h|^2,
     // R v = v + (2 / n) (a q x v + q x (q x v)) is the rotation by h / |h|.
-    const Eigen::Vector3d q(b, c, d), scaled = inverse_mass_ * force_body;
+    const Eigen::Vector3d q(b, c, d);
+    const Eigen::Vector3d& scaled = u.acceleration_body;
     const Eigen::Vector3d qv = q.cross(scaled);
     const double two_over_norm = 2.0 / (a * a + b * b + c * c + d * d);
     const Eigen::Vector3d acceleration = scaled + two_over_norm * (a * qv + q.cross(qv));
-    const Eigen::Vector3d omega_dot = inverse_inertia_ * (torque - omega.cross(p_.inertia * omega));
+    const Eigen::Vector3d omega_dot = inverse_inertia_ * (u.torque - omega.cross(p_.inertia * omega));
     const double w1 = omega(0), w2 = omega(1), w3 = omega(2);
     State xdot;
     xdot << x(3), x(4), x(5), acceleration(0), acceleration(1), acceleration(2),
