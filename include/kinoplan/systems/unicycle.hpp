@@ -18,6 +18,21 @@
 
 namespace kinoplan::systems {
 
+/// What the f of a vehicle rolling along its heading needs of its action: the speed s of its
+/// reference point and theta'. The simple car, the differential drive and the car with trailers
+/// compute it once per held action (`prepare`, concepts.hpp).
+struct HeadingMotion {
+  double speed;
+  double turn_rate;
+};
+
+/// x' = s cos theta, y' = s sin theta, theta' = omega: the common form of (13.15)-(13.18).
+KINOPLAN_ALWAYS_INLINE Eigen::Vector3d heading_motion(const Eigen::Vector3d& x, const HeadingMotion& m) {
+  double sin_theta, cos_theta;
+  math::sincos(x(2), sin_theta, cos_theta);
+  return {m.speed * cos_theta, m.speed * sin_theta, m.turn_rate};
+}
+
 struct UnicycleParameters {
   double max_speed = 1.0;      ///< bound on |u_s|
   double max_turn_rate = 1.0;  ///< bound on |u_omega|
@@ -43,12 +58,12 @@ public:
   const Topology& topology() const { return topology_; }
   const ActionSet<2>& action_set() const { return actions_; }
 
+  using PreparedAction = HeadingMotion;
+  PreparedAction prepare(const Action& u) const { return {u(0), u(1)}; }
+
   /// (13.18).
-  State f(const State& x, const Action& u) const {
-    double sin_theta, cos_theta;
-    math::sincos(x(2), sin_theta, cos_theta);
-    return {u(0) * cos_theta, u(0) * sin_theta, u(1)};
-  }
+  KINOPLAN_ALWAYS_INLINE State f(const State& x, const PreparedAction& u) const { return heading_motion(x, u); }
+  State f(const State& x, const Action& u) const { return f(x, prepare(u)); }
 
   Configuration configuration(const State& x) const { return x; }
 

@@ -123,10 +123,7 @@ public:
   const ActionSet<2>& action_set() const { return actions_; }
 
   /// What f needs of u = (u_s, u_phi): the speed s of the rear axle and theta'.
-  struct PreparedAction {
-    double speed;
-    double turn_rate;
-  };
+  using PreparedAction = HeadingMotion;
 
   /// s = u_s, theta' = (u_s / L) tan u_phi; the tricycle's s = u_s cos u_phi, theta' = (u_s / L) sin u_phi.
   PreparedAction prepare(const Action& u) const {
@@ -137,11 +134,7 @@ public:
   }
 
   /// (13.15), corrected; the tricycle as described above.
-  KINOPLAN_ALWAYS_INLINE State f(const State& x, const PreparedAction& u) const {
-    double sin_theta, cos_theta;
-    math::sincos(x(2), sin_theta, cos_theta);
-    return {u.speed * cos_theta, u.speed * sin_theta, u.turn_rate};
-  }
+  KINOPLAN_ALWAYS_INLINE State f(const State& x, const PreparedAction& u) const { return heading_motion(x, u); }
   State f(const State& x, const Action& u) const { return f(x, prepare(u)); }
 
   /// df/dx of (13.15).
@@ -246,10 +239,7 @@ public:
   const ActionSet<2>& action_set() const { return actions_; }
 
   /// What f needs of u: the speed of the axle centre and theta'.
-  struct PreparedAction {
-    double speed;
-    double turn_rate;
-  };
+  using PreparedAction = HeadingMotion;
 
   PreparedAction prepare(const Action& u) const {
     if (p_.form == DriveForm::wheels) return {0.5 * p_.wheel_radius * (u(0) + u(1)), turn_gain_ * (u(1) - u(0))};
@@ -257,11 +247,7 @@ public:
   }
 
   /// (13.16) or (13.17).
-  KINOPLAN_ALWAYS_INLINE State f(const State& x, const PreparedAction& u) const {
-    double sin_theta, cos_theta;
-    math::sincos(x(2), sin_theta, cos_theta);
-    return {u.speed * cos_theta, u.speed * sin_theta, u.turn_rate};
-  }
+  KINOPLAN_ALWAYS_INLINE State f(const State& x, const PreparedAction& u) const { return heading_motion(x, u); }
   State f(const State& x, const Action& u) const { return f(x, prepare(u)); }
 
   Eigen::Matrix3d jacobian_x(const State& x, const Action& u) const {
@@ -369,10 +355,7 @@ public:
   const ActionSet<2>& action_set() const { return actions_; }
 
   /// What f needs of u = (u_s, u_phi): s and theta_0' = (s / L) tan u_phi.
-  struct PreparedAction {
-    double speed;
-    double turn_rate;
-  };
+  using PreparedAction = HeadingMotion;
 
   PreparedAction prepare(const Action& u) const {
     double sin_phi, cos_phi;
