@@ -26,8 +26,15 @@ def test_integrate_exports_json_and_csv(tmp_path):
     assert "unicycle" in result.stdout
     data = json.loads(json_path.read_text())
     problems = {row["problem"]: row for row in data["results"]}
-    compared = {"unicycle (13.18)", "pendulum (13.65)", "simple car (13.15)", "car, 3 trailers (13.19)"}
-    assert compared <= set(problems)
+    compared = {
+        "unicycle (13.18)",
+        "pendulum (13.65)",
+        "simple car (13.15)",
+        "car, 3 trailers (13.19)",
+        "rigid body 3-D (13.105)",
+    }
+    assert compared == {name for name, row in problems.items() if row["baseline"]}
+    assert len(problems) > len(compared)  # and the rest of the catalog, ours only
     for name, row in problems.items():
         assert row["kinoplan"] > 0 and row["repeats"] == 3
         if name in compared:
