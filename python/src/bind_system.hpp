@@ -6,6 +6,7 @@
 #include <pybind11/stl.h>
 
 #include <string>
+#include <utility>
 
 #include <kinoplan/kinoplan.hpp>
 
@@ -67,26 +68,27 @@ SimulationArrays simulate_arrays(const S& sys, const Eigen::VectorXd& x0, const 
   return out;
 }
 
+/// x and u converted to the system's types, with their dimensions and finiteness checked; the
+/// messages name `where` (the Python method) and the argument.
+template <System S>
+std::pair<typename S::State, typename S::Action> checked_point(const S& sys, const Eigen::VectorXd& x,
+                                                               const Eigen::VectorXd& u, const char* where) {
+  auto xs = to_vector<typename S::State>(x, sys.state_dim(), where, "x");
+  auto us = to_vector<typename S::Action>(u, sys.action_dim(), where, "u");
+  check::finite(xs, where, "x");
+  check::finite(us, where, "u");
+  return {std::move(xs), std::move(us)};
+}
+
 template <System S>
 Eigen::VectorXd evaluate_f(const S& sys, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
-  using State = typename S::State;
-  using Action = typename S::Action;
-  const State xs = to_vector<State>(x, sys.state_dim(), "f", "x");
-  const Action us = to_vector<Action>(u, sys.action_dim(), "f", "u");
-  check::finite(xs, "f", "x");
-  check::finite(us, "f", "u");
-  const State xdot = sys.f(xs, us);
-  return Eigen::VectorXd(xdot);
+  const auto [xs, us] = checked_point(sys, x, u, "f");
+  return Eigen::VectorXd(sys.f(xs, us));
 }
 
 template <System S>
 py::tuple evaluate_jacobians(const S& sys, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
-  using State = typename S::State;
-  using Action = typename S::Action;
-  const State xs = to_vector<State>(x, sys.state_dim(), "jacobians", "x");
-  const Action us = to_vector<Action>(u, sys.action_dim(), "jacobians", "u");
-  check::finite(xs, "jacobians", "x");
-  check::finite(us, "jacobians", "u");
+  const auto [xs, us] = checked_point(sys, x, u, "jacobians");
   const auto lin = jacobians(sys, xs, us);
   return py::make_tuple(Eigen::MatrixXd(lin.A), Eigen::MatrixXd(lin.B));
 }

@@ -63,10 +63,35 @@ inline std::uint64_t bits_of(double x) {
   return bits;
 }
 
-inline double from_bits(std::uint64_t bits) {
-  double x;
-  std::memcpy(&x, &bits, sizeof x);
-  return x;
+// fdlibm's minimax coefficients: sin r = r + r^3 (S1 + S2 z + ... + S6 z^5) and
+// cos r = 1 - z/2 + z^2 (C1 + C2 z + ... + C6 z^5), z = r^2, on |r| <= pi/4.
+inline constexpr double S1 = -1.66666666666666324348e-01, S2 = 8.33333333332248946124e-03,
+                        S3 = -1.98412698298579493134e-04, S4 = 2.75573137070700676789e-06,
+                        S5 = -2.50507602534068634195e-08, S6 = 1.58969099521155010221e-10;
+inline constexpr double C1 = 4.16666666666666019037e-02, C2 = -1.38888888888741095749e-03,
+                        C3 = 2.48015872894767294178e-05, C4 = -2.75573143513906633035e-07,
+                        C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
+inline constexpr double two_over_pi = 6.36619772367581382433e-01;
+/// Adding and subtracting 1.5 * 2^52 rounds to the nearest integer without a libm call.
+inline constexpr double round_shifter = 6755399441055744.0;
+
+/// x - n pi/2 with pi/2 split into 33-bit parts, so that each n * part is exact for |n| < 2^20
+/// with or without FMA contraction (T = double or a vector of doubles).
+template <class T>
+KINOPLAN_ALWAYS_INLINE T reduce_by_33_bit_parts(T x, T n) {
+  constexpr double pio2_1 = 1.57079632673412561417e+00, pio2_2 = 6.07710050630396597660e-11,
+                   pio2_3 = 2.02226624871116645580e-21, pio2_3t = 8.47842766036889956997e-32;
+  return (((x - n * pio2_1) - n * pio2_2) - n * pio2_3) - n * pio2_3t;
+}
+
+/// cos r = 1 - z/2 + w C(z) with w = z^2: 1 - z/2 is formed with its rounding error recovered
+/// exactly (Fast2Sum: |1| >= |z/2|), which keeps the result within an ulp up to |r| = pi/4.
+template <class T>
+KINOPLAN_ALWAYS_INLINE T cos_from_poly(T z, T w, T c_poly) {
+  const T half_z = 0.5 * z;
+  const T one_minus_half_z = 1.0 - half_z;
+  const T rounding_lost = (1.0 - one_minus_half_z) - half_z;
+  return one_minus_half_z + (w * c_poly + rounding_lost);
 }
 
 struct SinCos {
@@ -76,12 +101,6 @@ struct SinCos {
 
 /// sin and cos of r for |r| <= pi/4 + a little (fdlibm's minimax coefficients).
 KINOPLAN_ALWAYS_INLINE SinCos kernel_sincos(double r) {
-  constexpr double S1 = -1.66666666666666324348e-01, S2 = 8.33333333332248946124e-03,
-                   S3 = -1.98412698298579493134e-04, S4 = 2.75573137070700676789e-06,
-                   S5 = -2.50507602534068634195e-08, S6 = 1.58969099521155010221e-10;
-  constexpr double C1 = 4.16666666666666019037e-02, C2 = -1.38888888888741095749e-03,
-                   C3 = 2.48015872894767294178e-05, C4 = -2.75573143513906633035e-07,
-                   C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
   // Estrin's scheme: independent linear pieces in z combined with w = z^2 and v = z^4, which
   // keeps the dependency chain (and so the latency inside a Runge-Kutta stage) short. S and C
   // are both of degree 5 in z, so where the compiler has vector extensions one two-lane
@@ -102,21 +121,13 @@ KINOPLAN_ALWAYS_INLINE SinCos kernel_sincos(double r) {
   // r + r^3 S(z). For r = -0 this gives +0, not libm's -0: restoring the sign with copysign
   // costs 5% of an RK4 step of the unicycle, and no dynamics depends on the sign of a zero.
   const double sin_r = mul_add(r * z, s_poly, r);
-  // cos r = 1 - z/2 + z^2 C(z). 1 - z/2 is formed with its rounding error recovered exactly
-  // (Fast2Sum: |1| >= |z/2|), so the result stays within an ulp up to |r| = pi/4.
-  const double half_z = 0.5 * z;
-  const double one_minus_half_z = 1.0 - half_z;
-  const double rounding_lost = (1.0 - one_minus_half_z) - half_z;
-  const double cos_r = one_minus_half_z + mul_add(w, c_poly, rounding_lost);
+  const double cos_r = cos_from_poly(z, w, c_poly);
   return {sin_r, cos_r};
 }
 
 KINOPLAN_ALWAYS_INLINE SinCos reduced_sincos(double x) {
-  constexpr double two_over_pi = 6.36619772367581382433e-01;
-  // Round to nearest integer without a libm call: adding 1.5 * 2^52 pushes the fraction out.
-  constexpr double shifter = 6755399441055744.0;
-  const double shifted = mul_add(x, two_over_pi, shifter);
-  const double n = shifted - shifter;
+  const double shifted = mul_add(x, two_over_pi, round_shifter);
+  const double n = shifted - round_shifter;
   const auto quadrant = static_cast<unsigned>(bits_of(shifted)) & 3u;  // low bits of the integer n
 #if defined(__FMA__) || defined(__ARM_FEATURE_FMA)
   // pi/2 = pio2_hi + pio2_lo + pio2_lo2 + O(2^-160). x - n pio2_hi is exact in one FMA (the
@@ -127,12 +138,7 @@ KINOPLAN_ALWAYS_INLINE SinCos reduced_sincos(double x) {
   constexpr double pio2_lo2 = -1.4973849048591698e-33;
   const double r = std::fma(-n, pio2_lo2, std::fma(-n, pio2_lo, std::fma(-n, pio2_hi, x)));
 #else
-  // pi/2 split into 33-bit parts: each n * part is exact for |n| < 2^20.
-  constexpr double pio2_1 = 1.57079632673412561417e+00;
-  constexpr double pio2_2 = 6.07710050630396597660e-11;
-  constexpr double pio2_3 = 2.02226624871116645580e-21;
-  constexpr double pio2_3t = 8.47842766036889956997e-32;
-  const double r = (((x - n * pio2_1) - n * pio2_2) - n * pio2_3) - n * pio2_3t;
+  const double r = reduce_by_33_bit_parts(x, n);
 #endif
   const SinCos k = kernel_sincos(r);
   // x = n pi/2 + r:  quadrant 0: ( s,  c)  1: ( c, -s)  2: (-s, -c)  3: (-c,  s).
@@ -186,34 +192,22 @@ using Int4 = std::int64_t __attribute__((vector_size(32)));
 
 /// kernel_sincos, lane by lane (|r| <= pi/4 + a little).
 KINOPLAN_ALWAYS_INLINE void kernel_sincos4(Double4 r, Double4& sin_r, Double4& cos_r) {
-  constexpr double S1 = -1.66666666666666324348e-01, S2 = 8.33333333332248946124e-03,
-                   S3 = -1.98412698298579493134e-04, S4 = 2.75573137070700676789e-06,
-                   S5 = -2.50507602534068634195e-08, S6 = 1.58969099521155010221e-10;
-  constexpr double C1 = 4.16666666666666019037e-02, C2 = -1.38888888888741095749e-03,
-                   C3 = 2.48015872894767294178e-05, C4 = -2.75573143513906633035e-07,
-                   C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
   const Double4 z = r * r, w = z * z, v = w * w;
   const Double4 s_poly = v * (z * S6 + S5) + (w * (z * S4 + S3) + (z * S2 + S1));
   const Double4 c_poly = v * (z * C6 + C5) + (w * (z * C4 + C3) + (z * C2 + C1));
   sin_r = (r * z) * s_poly + r;
-  const Double4 half_z = 0.5 * z;
-  const Double4 one_minus_half_z = 1.0 - half_z;
-  const Double4 rounding_lost = (1.0 - one_minus_half_z) - half_z;
-  cos_r = one_minus_half_z + (w * c_poly + rounding_lost);
+  cos_r = cos_from_poly(z, w, c_poly);
 }
 
 /// reduced_sincos, lane by lane. The reduction uses the four 33-bit parts of pi/2, whose
 /// products with n are exact with or without FMA contraction.
 KINOPLAN_ALWAYS_INLINE void reduced_sincos4(Double4 x, Double4& sin_x, Double4& cos_x) {
-  constexpr double two_over_pi = 6.36619772367581382433e-01, shifter = 6755399441055744.0;
-  constexpr double pio2_1 = 1.57079632673412561417e+00, pio2_2 = 6.07710050630396597660e-11,
-                   pio2_3 = 2.02226624871116645580e-21, pio2_3t = 8.47842766036889956997e-32;
-  const Double4 shifted = x * two_over_pi + shifter;
-  const Double4 n = shifted - shifter;
+  const Double4 shifted = x * two_over_pi + round_shifter;
+  const Double4 n = shifted - round_shifter;
   Int4 quadrant;
   std::memcpy(&quadrant, &shifted, sizeof quadrant);
   quadrant &= 3;
-  const Double4 r = (((x - n * pio2_1) - n * pio2_2) - n * pio2_3) - n * pio2_3t;
+  const Double4 r = reduce_by_33_bit_parts(x, n);
   Double4 sin_r, cos_r;
   kernel_sincos4(r, sin_r, cos_r);
   // Quadrant selection on the bit patterns, as in reduced_sincos.

@@ -45,25 +45,22 @@ struct Linearization {
 template <System S>
 Linearization<S> finite_difference_jacobians(const S& sys, const typename S::State& x,
                                              const typename S::Action& u) {
-  const int n = sys.state_dim(), m = sys.action_dim();
   const double scale = std::cbrt(std::numeric_limits<double>::epsilon());
-  Linearization<S> out{StateJacobianOf<S>(n, n), ActionJacobianOf<S>(n, m)};
-  typename S::State xp = x, xm = x;
-  for (int j = 0; j < n; ++j) {
-    const double h = scale * std::max(1.0, std::fabs(x(j)));
-    xp(j) = x(j) + h;
-    xm(j) = x(j) - h;
-    out.A.col(j) = (sys.f(xp, u) - sys.f(xm, u)) / (xp(j) - xm(j));
-    xp(j) = xm(j) = x(j);
-  }
-  typename S::Action up = u, um = u;
-  for (int j = 0; j < m; ++j) {
-    const double h = scale * std::max(1.0, std::fabs(u(j)));
-    up(j) = u(j) + h;
-    um(j) = u(j) - h;
-    out.B.col(j) = (sys.f(x, up) - sys.f(x, um)) / (up(j) - um(j));
-    up(j) = um(j) = u(j);
-  }
+  Linearization<S> out{StateJacobianOf<S>(sys.state_dim(), sys.state_dim()),
+                       ActionJacobianOf<S>(sys.state_dim(), sys.action_dim())};
+  // Fills df/dz column by column, for z = x or z = u; `evaluate(z)` is f with that argument z.
+  auto differentiate = [scale](auto z, auto& jacobian, auto&& evaluate) {
+    auto plus = z, minus = z;
+    for (Eigen::Index j = 0; j < z.size(); ++j) {
+      const double h = scale * std::max(1.0, std::fabs(z(j)));
+      plus(j) = z(j) + h;
+      minus(j) = z(j) - h;
+      jacobian.col(j) = (evaluate(plus) - evaluate(minus)) / (plus(j) - minus(j));
+      plus(j) = minus(j) = z(j);
+    }
+  };
+  differentiate(x, out.A, [&](const typename S::State& z) { return sys.f(z, u); });
+  differentiate(u, out.B, [&](const typename S::Action& z) { return sys.f(x, z); });
   return out;
 }
 

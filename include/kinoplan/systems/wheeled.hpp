@@ -320,11 +320,7 @@ public:
   using Action = Eigen::Vector2d;
   using Configuration = State;
 
-  explicit BasicTrailerCar(const TrailerCarParameters& p = {}) : p_(p) {
-    check::positive(p.wheelbase, "TrailerCar", "wheelbase");
-    check::positive(p.max_speed, "TrailerCar", "max_speed");
-    if (!(p.max_steer > 0.0 && p.max_steer < SimpleCar::half_pi))
-      check::fail("TrailerCar", "max_steer must lie in (0, pi/2), got " + check::format_number(p.max_steer));
+  explicit BasicTrailerCar(const TrailerCarParameters& p = {}) : p_(p), car_(pulling_car(p)) {
     if (Trailers != Eigen::Dynamic && p.hitch_lengths.size() != static_cast<std::size_t>(max_trailers))
       check::fail("TrailerCar", "hitch_lengths must have " + std::to_string(max_trailers) + " entries, got " +
                                     std::to_string(p.hitch_lengths.size()));
@@ -337,11 +333,6 @@ public:
       inverse_hitch_(static_cast<Eigen::Index>(i)) = 1.0 / p.hitch_lengths[i];
     }
     topology_ = detail::planar_heading_topology(trailers());
-    actions_ = ActionSet<2>(Action(-p.max_speed, -p.max_steer), Action(p.max_speed, p.max_steer));
-    std::vector<Action> discrete;
-    for (const double s : {p.max_speed, -p.max_speed})
-      for (const double steer : {-p.max_steer, 0.0, p.max_steer}) discrete.emplace_back(s, steer);
-    actions_.set_discrete(std::move(discrete));
   }
 
   const TrailerCarParameters& parameters() const { return p_; }
@@ -352,16 +343,12 @@ public:
   int state_dim() const { return 3 + trailers(); }
   int action_dim() const { return 2; }
   const Topology& topology() const { return topology_; }
-  const ActionSet<2>& action_set() const { return actions_; }
+  /// The pulling car's actions: those of the simple car (13.15).
+  const ActionSet<2>& action_set() const { return car_.action_set(); }
 
-  /// What f needs of u = (u_s, u_phi): s and theta_0' = (s / L) tan u_phi.
+  /// What f needs of u = (u_s, u_phi): s and theta_0' = (s / L) tan u_phi, as for the simple car.
   using PreparedAction = HeadingMotion;
-
-  PreparedAction prepare(const Action& u) const {
-    double sin_phi, cos_phi;
-    math::sincos(u(1), sin_phi, cos_phi);
-    return {u(0), u(0) * (sin_phi / cos_phi) * inverse_wheelbase_};
-  }
+  PreparedAction prepare(const Action& u) const { return car_.prepare(u); }
 
   /// (13.19).
   KINOPLAN_ALWAYS_INLINE State f(const State& x, const PreparedAction& u) const {
@@ -396,11 +383,19 @@ public:
   std::vector<std::string> action_names() const { return {"u_s", "u_phi"}; }
 
 private:
+  /// The pulling car, validated with the trailer car's name in the messages.
+  static SimpleCar pulling_car(const TrailerCarParameters& p) {
+    check::positive(p.wheelbase, "TrailerCar", "wheelbase");
+    check::positive(p.max_speed, "TrailerCar", "max_speed");
+    if (!(p.max_steer > 0.0 && p.max_steer < SimpleCar::half_pi))
+      check::fail("TrailerCar", "max_steer must lie in (0, pi/2), got " + check::format_number(p.max_steer));
+    return SimpleCar({p.wheelbase, p.max_steer, CarSpeeds::continuous, p.max_speed});
+  }
+
   TrailerCarParameters p_;
-  double inverse_wheelbase_ = 1.0 / p_.wheelbase;
+  SimpleCar car_;
   Eigen::Matrix<double, Trailers, 1, Eigen::ColMajor, max_trailers, 1> inverse_hitch_;
   Topology topology_;
-  ActionSet<2> actions_;
 };
 
 /// The car with k trailers, k given at run time.
