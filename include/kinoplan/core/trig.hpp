@@ -77,21 +77,23 @@ inline constexpr double round_shifter = 6755399441055744.0;
 
 /// x - n pi/2 with pi/2 split into 33-bit parts, so that each n * part is exact for |n| < 2^20
 /// with or without FMA contraction (T = double or a vector of doubles).
+/// (Results are written through `r`: a vector of four doubles returned by value would change the
+/// ABI between builds with and without AVX, which GCC warns about.)
 template <class T>
-KINOPLAN_ALWAYS_INLINE T reduce_by_33_bit_parts(T x, T n) {
+KINOPLAN_ALWAYS_INLINE void reduce_by_33_bit_parts(const T& x, const T& n, T& r) {
   constexpr double pio2_1 = 1.57079632673412561417e+00, pio2_2 = 6.07710050630396597660e-11,
                    pio2_3 = 2.02226624871116645580e-21, pio2_3t = 8.47842766036889956997e-32;
-  return (((x - n * pio2_1) - n * pio2_2) - n * pio2_3) - n * pio2_3t;
+  r = (((x - n * pio2_1) - n * pio2_2) - n * pio2_3) - n * pio2_3t;
 }
 
 /// cos r = 1 - z/2 + w C(z) with w = z^2: 1 - z/2 is formed with its rounding error recovered
 /// exactly (Fast2Sum: |1| >= |z/2|), which keeps the result within an ulp up to |r| = pi/4.
 template <class T>
-KINOPLAN_ALWAYS_INLINE T cos_from_poly(T z, T w, T c_poly) {
+KINOPLAN_ALWAYS_INLINE void cos_from_poly(const T& z, const T& w, const T& c_poly, T& cos_r) {
   const T half_z = 0.5 * z;
   const T one_minus_half_z = 1.0 - half_z;
   const T rounding_lost = (1.0 - one_minus_half_z) - half_z;
-  return one_minus_half_z + (w * c_poly + rounding_lost);
+  cos_r = one_minus_half_z + (w * c_poly + rounding_lost);
 }
 
 struct SinCos {
@@ -121,7 +123,8 @@ KINOPLAN_ALWAYS_INLINE SinCos kernel_sincos(double r) {
   // r + r^3 S(z). For r = -0 this gives +0, not libm's -0: restoring the sign with copysign
   // costs 5% of an RK4 step of the unicycle, and no dynamics depends on the sign of a zero.
   const double sin_r = mul_add(r * z, s_poly, r);
-  const double cos_r = cos_from_poly(z, w, c_poly);
+  double cos_r;
+  cos_from_poly(z, w, c_poly, cos_r);
   return {sin_r, cos_r};
 }
 
@@ -138,7 +141,8 @@ KINOPLAN_ALWAYS_INLINE SinCos reduced_sincos(double x) {
   constexpr double pio2_lo2 = -1.4973849048591698e-33;
   const double r = std::fma(-n, pio2_lo2, std::fma(-n, pio2_lo, std::fma(-n, pio2_hi, x)));
 #else
-  const double r = reduce_by_33_bit_parts(x, n);
+  double r;
+  reduce_by_33_bit_parts(x, n, r);
 #endif
   const SinCos k = kernel_sincos(r);
   // x = n pi/2 + r:  quadrant 0: ( s,  c)  1: ( c, -s)  2: (-s, -c)  3: (-c,  s).
@@ -191,23 +195,24 @@ using Double4 = double __attribute__((vector_size(32)));
 using Int4 = std::int64_t __attribute__((vector_size(32)));
 
 /// kernel_sincos, lane by lane (|r| <= pi/4 + a little).
-KINOPLAN_ALWAYS_INLINE void kernel_sincos4(Double4 r, Double4& sin_r, Double4& cos_r) {
+KINOPLAN_ALWAYS_INLINE void kernel_sincos4(const Double4& r, Double4& sin_r, Double4& cos_r) {
   const Double4 z = r * r, w = z * z, v = w * w;
   const Double4 s_poly = v * (z * S6 + S5) + (w * (z * S4 + S3) + (z * S2 + S1));
   const Double4 c_poly = v * (z * C6 + C5) + (w * (z * C4 + C3) + (z * C2 + C1));
   sin_r = (r * z) * s_poly + r;
-  cos_r = cos_from_poly(z, w, c_poly);
+  cos_from_poly(z, w, c_poly, cos_r);
 }
 
 /// reduced_sincos, lane by lane. The reduction uses the four 33-bit parts of pi/2, whose
 /// products with n are exact with or without FMA contraction.
-KINOPLAN_ALWAYS_INLINE void reduced_sincos4(Double4 x, Double4& sin_x, Double4& cos_x) {
+KINOPLAN_ALWAYS_INLINE void reduced_sincos4(const Double4& x, Double4& sin_x, Double4& cos_x) {
   const Double4 shifted = x * two_over_pi + round_shifter;
   const Double4 n = shifted - round_shifter;
   Int4 quadrant;
   std::memcpy(&quadrant, &shifted, sizeof quadrant);
   quadrant &= 3;
-  const Double4 r = reduce_by_33_bit_parts(x, n);
+  Double4 r;
+  reduce_by_33_bit_parts(x, n, r);
   Double4 sin_r, cos_r;
   kernel_sincos4(r, sin_r, cos_r);
   // Quadrant selection on the bit patterns, as in reduced_sincos.
