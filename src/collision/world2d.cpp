@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <type_traits>
+#include <variant>
 #include <utility>
 #include <vector>
 
@@ -96,6 +98,9 @@ struct FootprintGeometry {
   };
   std::vector<Piece> pieces;
   double bounding_radius = 0.0;
+  Shape2D shape;
+
+  explicit FootprintGeometry(Shape2D outline) : shape(std::move(outline)) {}
 
   void add(Solid solid) {
     pieces.push_back({solid.local, fcl::CollisionObjectd(solid.geometry, solid.local)});
@@ -104,21 +109,21 @@ struct FootprintGeometry {
 }  // namespace detail
 
 Footprint::Footprint(const Circle& circle) {
-  auto g = std::make_shared<detail::FootprintGeometry>();
+  auto g = std::make_shared<detail::FootprintGeometry>(circle);
   g->add(sphere_solid(circle));
   g->bounding_radius = circle.center().norm() + circle.radius();
   geometry_ = std::move(g);
 }
 
 Footprint::Footprint(const OrientedBox& b) {
-  auto g = std::make_shared<detail::FootprintGeometry>();
+  auto g = std::make_shared<detail::FootprintGeometry>(b);
   g->add(box_solid(b));
   for (const auto& corner : b.corners()) g->bounding_radius = std::max(g->bounding_radius, corner.norm());
   geometry_ = std::move(g);
 }
 
 Footprint::Footprint(const Polygon& polygon) {
-  auto g = std::make_shared<detail::FootprintGeometry>();
+  auto g = std::make_shared<detail::FootprintGeometry>(polygon);
   for (auto& solid : solids(polygon)) g->add(std::move(solid));
   for (const auto& v : polygon.vertices()) g->bounding_radius = std::max(g->bounding_radius, v.norm());
   geometry_ = std::move(g);
@@ -126,20 +131,22 @@ Footprint::Footprint(const Polygon& polygon) {
 
 double Footprint::bounding_radius() const { return geometry_->bounding_radius; }
 std::size_t Footprint::piece_count() const { return geometry_->pieces.size(); }
+const Shape2D& Footprint::shape() const { return geometry_->shape; }
 
 struct World2D::Impl {
   // Objects are held by pointer: the manager stores their addresses.
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;
   fcl::DynamicAABBTreeCollisionManagerd manager;
-  std::size_t obstacles = 0;
+  std::vector<Shape2D> obstacles;
 
-  std::size_t add(std::vector<Solid> parts) {
+  std::size_t add(std::vector<Solid> parts, Shape2D shape) {
     for (auto& part : parts) {
       objects.push_back(std::make_unique<fcl::CollisionObjectd>(part.geometry, part.local));
       // registerObject inserts the leaf into the dynamic tree at once (no setup() pass needed).
       manager.registerObject(objects.back().get());
     }
-    return obstacles++;
+    obstacles.push_back(std::move(shape));
+    return obstacles.size() - 1;
   }
 };
 
@@ -151,17 +158,28 @@ World2D& World2D::operator=(World2D&&) noexcept = default;
 std::size_t World2D::add_circle(const Eigen::Vector2d& center, double radius) {
   return add_circle(Circle(center, radius));
 }
-std::size_t World2D::add_circle(const Circle& circle) { return impl_->add({sphere_solid(circle)}); }
+std::size_t World2D::add_circle(const Circle& circle) { return impl_->add({sphere_solid(circle)}, circle); }
 std::size_t World2D::add_box(const Eigen::Vector2d& center, const Eigen::Vector2d& size, double angle) {
   return add_box(OrientedBox(center, size, angle));
 }
-std::size_t World2D::add_box(const OrientedBox& b) { return impl_->add({box_solid(b)}); }
+std::size_t World2D::add_box(const OrientedBox& b) { return impl_->add({box_solid(b)}, b); }
 std::size_t World2D::add_polygon(std::vector<Eigen::Vector2d> vertices) {
   return add_polygon(Polygon(std::move(vertices)));
 }
-std::size_t World2D::add_polygon(const Polygon& polygon) { return impl_->add(solids(polygon)); }
+std::size_t World2D::add_polygon(const Polygon& polygon) { return impl_->add(solids(polygon), polygon); }
+std::size_t World2D::add(const Shape2D& shape) {
+  return std::visit(
+      [this](const auto& s) -> std::size_t {
+        using T = std::decay_t<decltype(s)>;
+        if constexpr (std::is_same_v<T, Circle>) return add_circle(s);
+        else if constexpr (std::is_same_v<T, OrientedBox>) return add_box(s);
+        else return add_polygon(s);
+      },
+      shape);
+}
 
-std::size_t World2D::size() const { return impl_->obstacles; }
+std::size_t World2D::size() const { return impl_->obstacles.size(); }
+const std::vector<Shape2D>& World2D::obstacles() const { return impl_->obstacles; }
 std::size_t World2D::piece_count() const { return impl_->objects.size(); }
 
 bool World2D::collides(const Footprint& footprint, const Eigen::Vector3d& pose) const {

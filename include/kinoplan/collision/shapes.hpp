@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstddef>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "kinoplan/core/errors.hpp"
@@ -90,5 +91,8 @@ private:
   double area_ = 0.0;
   std::vector<std::vector<Eigen::Vector2d>> convex_pieces_;
 };
+
+/// Any planar shape: what a World2D stores for each obstacle and a Footprint for its outline.
+using Shape2D = std::variant<Circle, OrientedBox, Polygon>;
 
 }  // namespace kinoplan::collision

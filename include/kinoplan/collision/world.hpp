@@ -56,6 +56,8 @@ public:
   double bounding_radius() const;
   /// Number of convex pieces (1 for circles, boxes and convex polygons).
   std::size_t piece_count() const;
+  /// The shape this footprint was made from, in the robot frame.
+  const Shape2D& shape() const;
 
   const detail::FootprintGeometry& geometry() const { return *geometry_; }
 
@@ -95,6 +97,10 @@ public:
   bool empty() const { return size() == 0; }
   /// Number of convex pieces in the broad phase (>= size()).
   std::size_t piece_count() const;
+  /// The obstacles in order of addition (index = the value add_* returned).
+  const std::vector<Shape2D>& obstacles() const;
+  /// Adds any planar shape; returns its index.
+  std::size_t add(const Shape2D& shape);
 
   /// True when the footprint placed at pose = (x, y, theta) overlaps an obstacle (exact touching is
   /// decided either way within FCL's numerical tolerance). Throws kinoplan::invalid_argument unless
