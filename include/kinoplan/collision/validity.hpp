@@ -21,6 +21,7 @@
 #include <utility>
 #include <vector>
 
+#include "kinoplan/collision/segment.hpp"
 #include "kinoplan/collision/world.hpp"
 #include "kinoplan/core/concepts.hpp"
 #include "kinoplan/core/errors.hpp"
@@ -29,13 +30,6 @@
 #include "kinoplan/systems/unicycle.hpp"  // for the concept check at the end
 
 namespace kinoplan::collision {
-
-/// Per-coordinate state bounds lower <= x <= upper (Section 14.1.3: e.g. velocity bounds as phase
-/// constraints). Entries may be infinite; lower <= upper is required entrywise.
-struct StateBounds {
-  Eigen::VectorXd lower;
-  Eigen::VectorXd upper;
-};
 
 /// Result of `trajectory_valid`: `valid`, and when not, the earliest time found invalid.
 struct TrajectoryValidity {
@@ -98,7 +92,7 @@ template <System S>
 class PlanarValidityChecker {
 public:
   using State = typename S::State;
-  using Constraint = std::function<double(const State&)>;
+  using Constraint = typename StateConstraints<State>::Constraint;
 
   /// `tolerance` > 0: the motion length below which segment bisection stops (see the class doc).
   /// `bounds`: optional, both vectors of dimension sys.state_dim(), lower <= upper, no NaN.
@@ -107,25 +101,11 @@ public:
                         std::optional<StateBounds> bounds = std::nullopt,
                         std::vector<Constraint> phase_constraints = {})
       : world_(&world), footprint_(std::move(footprint)), sys_(std::move(sys)), tolerance_(tolerance),
-        bounds_(std::move(bounds)), constraints_(std::move(phase_constraints)) {
-    constexpr const char* where = "PlanarValidityChecker";
+        constraints_(sys_.state_dim(), std::move(bounds), std::move(phase_constraints), "PlanarValidityChecker") {
     using Config = std::decay_t<decltype(sys_.configuration(std::declval<const State&>()))>;
     static_assert(Config::SizeAtCompileTime == Eigen::Dynamic || Config::SizeAtCompileTime >= 3,
                   "PlanarValidityChecker needs a configuration (x, y, theta, ...) of at least 3 coordinates");
-    check::positive(tolerance, where, "tolerance");
-    if (bounds_) {
-      check::dimension(bounds_->lower.size(), sys_.state_dim(), where, "bounds.lower");
-      check::dimension(bounds_->upper.size(), sys_.state_dim(), where, "bounds.upper");
-      for (Eigen::Index i = 0; i < bounds_->lower.size(); ++i) {
-        const double lo = bounds_->lower(i), hi = bounds_->upper(i);
-        if (std::isnan(lo) || std::isnan(hi) || !(lo <= hi))
-          check::fail(where, "bounds must satisfy lower <= upper, entry " + std::to_string(i) + " is [" +
-                                 check::format_number(lo) + ", " + check::format_number(hi) + "]");
-      }
-    }
-    for (std::size_t i = 0; i < constraints_.size(); ++i)
-      if (!constraints_[i])
-        check::fail(where, "phase_constraints[" + std::to_string(i) + "] is empty");
+    check::positive(tolerance, "PlanarValidityChecker", "tolerance");
     radius_ = footprint_.bounding_radius();
   }
 
@@ -153,14 +133,7 @@ public:
   }
 
 private:
-  bool satisfies_unchecked(const State& x) const {
-    if (bounds_)
-      for (Eigen::Index i = 0; i < x.size(); ++i)
-        if (!(x(i) >= bounds_->lower(i) && x(i) <= bounds_->upper(i))) return false;
-    for (const Constraint& h : constraints_)
-      if (!(h(x) <= 0.0)) return false;
-    return true;
-  }
+  bool satisfies_unchecked(const State& x) const { return constraints_.satisfied(x); }
 
 public:
   /// World2D::clearance of the footprint at pose(x): 0 in contact, +inf in an empty world.
@@ -221,13 +194,7 @@ private:
     return {q(0), q(1), q(2)};
   }
 
-  struct Piece {
-    double s0, s1, c0, c1;
-  };
-
-  // Smallest bisection parameter s in (0, 1] at which a checked pose collides (earliest = true),
-  // or any such s (earliest = false); nullopt when every piece is certified or accepted.
-  // Endpoint s = 0 must be collision-free already (callers check it).
+  // The segment's pose path, its motion bound, and the shared bisection of segment.hpp.
   std::optional<double> first_collision(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                         bool earliest) const {
     const Eigen::Vector2d dp = b.head<2>() - a.head<2>();
@@ -236,48 +203,17 @@ private:
     auto pose_at = [&](double s) -> Eigen::Vector3d {
       return {a(0) + s * dp.x(), a(1) + s * dp.y(), a(2) + s * dtheta};
     };
-    if (!(motion / tolerance_ <= 1.152921504606846976e18))  // 2^60
-      check::fail("PlanarValidityChecker::segment_valid",
-                  "segment motion " + check::format_number(motion) + " exceeds 2^60 * tolerance");
-    const double c_a = world_->clearance(footprint_, a);
-    const double c_b = world_->clearance(footprint_, b);
-    std::optional<double> found;
-    if (world_->collides(footprint_, b)) found = 1.0;
-    if (found && !earliest) return found;
-    // Depth-first, earlier half on top; each split pushes two pieces and pops one, so the stack
-    // holds at most one piece per level plus one.
-    std::array<Piece, 64> stack{};
-    std::size_t top = 0;
-    stack[top++] = {0.0, 1.0, c_a, c_b};
-    while (top > 0) {
-      const Piece piece = stack[--top];
-      if (found && piece.s0 >= *found) continue;  // only the part before a known collision matters
-      const double m = (piece.s1 - piece.s0) * motion;
-      if (m < piece.c0 + piece.c1) continue;  // certified
-      if (m <= tolerance_) continue;          // accepted: both ends collision-free, motion <= tolerance
-      const double mid = 0.5 * (piece.s0 + piece.s1);
-      const Eigen::Vector3d q = pose_at(mid);
-      if (world_->collides(footprint_, q)) {
-        if (!earliest) return mid;
-        found = mid;
-        // Everything after mid is irrelevant now; the stack's pieces all lie after this one.
-        top = 0;
-        stack[top++] = {piece.s0, mid, piece.c0, 0.0};
-        continue;
-      }
-      const double c_mid = world_->clearance(footprint_, q);
-      stack[top++] = {mid, piece.s1, c_mid, piece.c1};
-      stack[top++] = {piece.s0, mid, piece.c0, c_mid};
-    }
-    return found;
+    return collision::first_collision(
+        motion, tolerance_, [&](double s) { return world_->collides(footprint_, pose_at(s)); },
+        [&](double s) { return world_->clearance(footprint_, pose_at(s)); }, earliest,
+        "PlanarValidityChecker::segment_valid");
   }
 
   const World2D* world_;
   Footprint footprint_;
   S sys_;
   double tolerance_;
-  std::optional<StateBounds> bounds_;
-  std::vector<Constraint> constraints_;
+  StateConstraints<State> constraints_;
   double radius_ = 0.0;
 };
 

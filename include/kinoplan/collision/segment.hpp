@@ -1,0 +1,143 @@
+#pragma once
+/// \file segment.hpp
+/// The two pieces every validity checker shares, whatever its world and robot:
+///
+/// - `StateConstraints`: the state bounds and phase constraints h_i(x) <= 0 of Section 14.1.3;
+/// - `first_collision`: segment checking by bisection with a clearance certificate (the idea of
+///   Section 5.3.4), for a robot whose points move by at most s-proportional amounts along the
+///   segment.
+///
+/// Certificate: let the robot's configuration follow q(s), s in [0, 1], such that between s_a < s_b
+/// no point of the robot moves farther than M (s_b - s_a) (M = the segment's motion bound), and by
+/// at most lambda M (s_b - s_a) from s_a to s_a + lambda (s_b - s_a). If the robot at s_a and s_b
+/// has clearances c_a and c_b and M (s_b - s_a) < c_a + c_b, no configuration in between touches
+/// an obstacle: a robot point in an obstacle at fraction lambda would have moved at least c_a from
+/// s_a and at least c_b from s_b, so lambda M' >= c_a and (1 - lambda) M' >= c_b with
+/// M' = M (s_b - s_a), i.e. M' >= c_a + c_b.
+///
+/// A piece whose motion bound is at most `tolerance` is not split further: both its ends have been
+/// checked collision-free, and it is accepted without certificate; every robot point in it stays
+/// within tolerance / 2 of its position at one of the two collision-free ends, so no point lies
+/// deeper than tolerance / 2 inside an obstacle.
+
+#include <Eigen/Core>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <functional>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "kinoplan/core/errors.hpp"
+
+namespace kinoplan::collision {
+
+/// Per-coordinate state bounds lower <= x <= upper (Section 14.1.3: e.g. velocity bounds as phase
+/// constraints). Entries may be infinite; lower <= upper is required entrywise.
+struct StateBounds {
+  Eigen::VectorXd lower;
+  Eigen::VectorXd upper;
+};
+
+/// Bounds and phase constraints h_i(x) <= 0 on states of type State, validated at construction.
+///
+/// Phase constraints are std::function: they are called once per state check, not in the inner
+/// loop of segment bisection, so the indirect call is acceptable.
+template <class State>
+class StateConstraints {
+public:
+  using Constraint = std::function<double(const State&)>;
+
+  StateConstraints() = default;
+  /// `bounds`: optional, both vectors of dimension `state_dim`, lower <= upper, no NaN.
+  /// `phase_constraints`: h_i with h_i(x) <= 0 meaning allowed; none may be empty.
+  /// Errors name `where`.
+  StateConstraints(int state_dim, std::optional<StateBounds> bounds, std::vector<Constraint> phase_constraints,
+                   const char* where)
+      : bounds_(std::move(bounds)), constraints_(std::move(phase_constraints)) {
+    if (bounds_) {
+      check::dimension(bounds_->lower.size(), state_dim, where, "bounds.lower");
+      check::dimension(bounds_->upper.size(), state_dim, where, "bounds.upper");
+      for (Eigen::Index i = 0; i < bounds_->lower.size(); ++i) {
+        const double lo = bounds_->lower(i), hi = bounds_->upper(i);
+        if (std::isnan(lo) || std::isnan(hi) || !(lo <= hi))
+          check::fail(where, "bounds must satisfy lower <= upper, entry " + std::to_string(i) + " is [" +
+                                 check::format_number(lo) + ", " + check::format_number(hi) + "]");
+      }
+    }
+    for (std::size_t i = 0; i < constraints_.size(); ++i)
+      if (!constraints_[i]) check::fail(where, "phase_constraints[" + std::to_string(i) + "] is empty");
+  }
+
+  const std::optional<StateBounds>& bounds() const { return bounds_; }
+  std::size_t constraint_count() const { return constraints_.size(); }
+
+  /// In bounds and every h_i(x) <= 0 (a NaN h_i counts as violated). x must have the dimension
+  /// given at construction (not checked here).
+  bool satisfied(const State& x) const {
+    if (bounds_)
+      for (Eigen::Index i = 0; i < x.size(); ++i)
+        if (!(x(i) >= bounds_->lower(i) && x(i) <= bounds_->upper(i))) return false;
+    for (const Constraint& h : constraints_)
+      if (!(h(x) <= 0.0)) return false;
+    return true;
+  }
+
+private:
+  std::optional<StateBounds> bounds_;
+  std::vector<Constraint> constraints_;
+};
+
+/// Smallest bisection parameter s in (0, 1] at which a checked configuration collides
+/// (earliest = true), or any such s (earliest = false); nullopt when every piece is certified or
+/// accepted (see the file comment). `motion` is the segment's motion bound M over [0, 1]; the
+/// robot at s = 0 must be collision-free already (callers check it). `collides(s)` and
+/// `clearance(s)` evaluate the robot at parameter s (clearance 0 in contact, +inf in an empty
+/// world). Throws kinoplan::invalid_argument naming `where` when M / tolerance > 2^60 (the
+/// bisection's fixed stack would not suffice) or M is not finite.
+///
+/// The bisection is iterative (explicit stack, depth-first, earliest part first) and does not
+/// allocate: depth at most log2(M / tolerance) + 2.
+template <class Collides, class Clearance>
+std::optional<double> first_collision(double motion, double tolerance, Collides&& collides, Clearance&& clearance,
+                                      bool earliest, const char* where) {
+  if (!(motion / tolerance <= 1.152921504606846976e18))  // 2^60, also false for NaN
+    check::fail(where, "segment motion " + check::format_number(motion) + " exceeds 2^60 * tolerance");
+  struct Piece {
+    double s0, s1, c0, c1;
+  };
+  const double c_a = clearance(0.0);
+  const double c_b = clearance(1.0);
+  std::optional<double> found;
+  if (collides(1.0)) found = 1.0;
+  if (found && !earliest) return found;
+  // Depth-first, earlier half on top; each split pushes two pieces and pops one, so the stack
+  // holds at most one piece per level plus one.
+  std::array<Piece, 64> stack{};
+  std::size_t top = 0;
+  stack[top++] = {0.0, 1.0, c_a, c_b};
+  while (top > 0) {
+    const Piece piece = stack[--top];
+    if (found && piece.s0 >= *found) continue;  // only the part before a known collision matters
+    const double m = (piece.s1 - piece.s0) * motion;
+    if (m < piece.c0 + piece.c1) continue;  // certified
+    if (m <= tolerance) continue;           // accepted: both ends collision-free, motion <= tolerance
+    const double mid = 0.5 * (piece.s0 + piece.s1);
+    if (collides(mid)) {
+      if (!earliest) return mid;
+      found = mid;
+      // Everything after mid is irrelevant now; the stack's pieces all lie after this one.
+      top = 0;
+      stack[top++] = {piece.s0, mid, piece.c0, 0.0};
+      continue;
+    }
+    const double c_mid = clearance(mid);
+    stack[top++] = {mid, piece.s1, c_mid, piece.c1};
+    stack[top++] = {piece.s0, mid, piece.c0, c_mid};
+  }
+  return found;
+}
+
+}  // namespace kinoplan::collision
