@@ -25,14 +25,22 @@
 #include <cmath>
 #include <cstddef>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "kinoplan/core/errors.hpp"
+#include "kinoplan/core/trajectory.hpp"
 
 namespace kinoplan::collision {
+
+/// Result of `trajectory_valid`: `valid`, and when not, the earliest time found invalid.
+struct TrajectoryValidity {
+  bool valid = true;
+  double first_invalid_time = std::numeric_limits<double>::quiet_NaN();
+};
 
 /// Per-coordinate state bounds lower <= x <= upper (Section 14.1.3: e.g. velocity bounds as phase
 /// constraints). Entries may be infinite; lower <= upper is required entrywise.
@@ -138,6 +146,35 @@ std::optional<double> first_collision(double motion, double tolerance, Collides&
     stack[top++] = {piece.s0, mid, piece.c0, c_mid};
   }
   return found;
+}
+
+/// The trajectory check every checker shares: every sample valid (`is_valid(State)`) and every
+/// segment between consecutive samples free (`segment_collision(a, b)` returns the smallest
+/// colliding bisection parameter, as first_collision with earliest = true). The first invalid
+/// time is the earliest (in the order of the samples; times may decrease, as after reverse-time
+/// simulation) sample time, or interpolated time of a colliding checked configuration, found:
+/// an invalid sample at t_k; or t_k + s (t_{k+1} - t_k) for the smallest colliding parameter s.
+/// Samples are checked for dimension `state_dim` and finiteness first (errors name `where`).
+template <class State, int N, int M, class IsValid, class SegmentCollision>
+TrajectoryValidity check_trajectory(const StateTrajectory<N, M>& trajectory, int state_dim, IsValid&& is_valid,
+                                    SegmentCollision&& segment_collision, const char* where) {
+  if (trajectory.empty()) check::fail(where, "trajectory is empty");
+  const auto& times = trajectory.times();
+  const auto& states = trajectory.states();
+  for (std::size_t k = 0; k < states.size(); ++k) {
+    // Dimension first: converting a dynamic-size sample of the wrong size to State is undefined.
+    check::finite(times[k], where, "trajectory time " + std::to_string(k));
+    check::dimension(states[k].size(), state_dim, where, "trajectory state " + std::to_string(k));
+    check::finite(states[k], where, "trajectory state " + std::to_string(k));
+  }
+  if (!is_valid(State(states[0]))) return {false, times[0]};
+  for (std::size_t k = 0; k + 1 < states.size(); ++k) {
+    const State a(states[k]), b(states[k + 1]);
+    if (const std::optional<double> s = segment_collision(a, b))
+      return {false, times[k] + *s * (times[k + 1] - times[k])};
+    if (!is_valid(b)) return {false, times[k + 1]};
+  }
+  return {true, std::numeric_limits<double>::quiet_NaN()};
 }
 
 }  // namespace kinoplan::collision

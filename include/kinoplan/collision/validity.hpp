@@ -31,12 +31,6 @@
 
 namespace kinoplan::collision {
 
-/// Result of `trajectory_valid`: `valid`, and when not, the earliest time found invalid.
-struct TrajectoryValidity {
-  bool valid = true;
-  double first_invalid_time = std::numeric_limits<double>::quiet_NaN();
-};
-
 /// Validity checker for a system whose configuration begins with a planar pose (x, y, theta).
 ///
 /// **State validity** (`is_valid`): bounds, then phase constraints, then collision.
@@ -160,24 +154,10 @@ public:
   /// lies in [t*, t* + duration of one accepted piece] (a piece of motion <= tolerance).
   template <int N, int M>
   TrajectoryValidity trajectory_valid(const StateTrajectory<N, M>& trajectory) const {
-    constexpr const char* where = "PlanarValidityChecker::trajectory_valid";
-    if (trajectory.empty()) check::fail(where, "trajectory is empty");
-    const auto& times = trajectory.times();
-    const auto& states = trajectory.states();
-    for (std::size_t k = 0; k < states.size(); ++k) {
-      // Dimension first: converting a dynamic-size sample of the wrong size to State is undefined.
-      check::finite(times[k], where, "trajectory time " + std::to_string(k));
-      check::dimension(states[k].size(), sys_.state_dim(), where, "trajectory state " + std::to_string(k));
-      check::finite(states[k], where, "trajectory state " + std::to_string(k));
-    }
-    if (!is_valid(State(states[0]))) return {false, times[0]};
-    for (std::size_t k = 0; k + 1 < states.size(); ++k) {
-      const State a(states[k]), b(states[k + 1]);
-      if (const auto s = first_collision(pose_unchecked(a), pose_unchecked(b), true))
-        return {false, times[k] + *s * (times[k + 1] - times[k])};
-      if (!is_valid(b)) return {false, times[k + 1]};
-    }
-    return {true, std::numeric_limits<double>::quiet_NaN()};
+    return check_trajectory<State>(
+        trajectory, sys_.state_dim(), [this](const State& x) { return is_valid(x); },
+        [this](const State& a, const State& b) { return first_collision(pose_unchecked(a), pose_unchecked(b), true); },
+        "PlanarValidityChecker::trajectory_valid");
   }
 
 private:
