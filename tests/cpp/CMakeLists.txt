@@ -10,7 +10,8 @@ add_executable(kinoplan_tests
   test_lagrangian.cpp
   test_games.cpp
   test_trig.cpp
-  test_inverse_trig.cpp)
+  test_inverse_trig.cpp
+  test_goal.cpp)
 target_link_libraries(kinoplan_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_project_flags)
 catch_discover_tests(kinoplan_tests)
 
@@ -25,7 +26,7 @@ target_link_libraries(kinoplan_curve_tests PRIVATE kinoplan kinoplan_ompl Catch2
 catch_discover_tests(kinoplan_curve_tests)
 
 # 2-D worlds and collision checking through FCL, checked against closed forms and brute force.
-add_executable(kinoplan_world_tests test_world2d.cpp test_validity.cpp)
+add_executable(kinoplan_world_tests test_world2d.cpp test_validity.cpp test_robot2d.cpp test_world3d.cpp)
 target_link_libraries(kinoplan_world_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_project_flags)
 catch_discover_tests(kinoplan_world_tests)
 
