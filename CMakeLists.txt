@@ -30,7 +30,7 @@ endif()
 
 # ---- the library: headers plus the compiled wrappers of src/ ---------------------------------
 configure_file(src/version.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/generated/version.cpp" @ONLY)
-add_library(kinoplan STATIC src/cvode.cpp src/trig.cpp src/collision/shapes.cpp src/collision/world2d.cpp src/collision/robot2d.cpp src/collision/shapes3d.cpp src/collision/world3d.cpp
+add_library(kinoplan STATIC src/cvode.cpp src/trig.cpp src/collision/shapes.cpp src/collision/world2d.cpp src/io/scenario.cpp src/collision/robot2d.cpp src/collision/shapes3d.cpp src/collision/world3d.cpp
   "${CMAKE_CURRENT_BINARY_DIR}/generated/version.cpp")
 add_library(kinoplan::kinoplan ALIAS kinoplan)
 set_target_properties(kinoplan PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME kinoplan)
@@ -41,7 +41,11 @@ target_include_directories(kinoplan PUBLIC
 target_link_libraries(kinoplan
   PUBLIC Eigen3::Eigen
   PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixdense
-          fcl $<BUILD_INTERFACE:kinoplan_project_flags>)
+          fcl $<BUILD_INTERFACE:kinoplan_project_flags> $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+# Where builtin_scenario_directory() looks: the source tree's data/ (development), then the
+# installed share/kinoplan (see io/scenario.hpp).
+set_source_files_properties(src/io/scenario.cpp PROPERTIES COMPILE_DEFINITIONS
+  "KINOPLAN_SOURCE_DATA_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}/data\";KINOPLAN_INSTALL_DATA_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/kinoplan\"")
 
 if(KINOPLAN_BUILD_TESTS)
   enable_testing()
@@ -61,6 +65,7 @@ if(NOT SKBUILD)
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(DIRECTORY include/kinoplan DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(DIRECTORY data/scenarios DESTINATION ${CMAKE_INSTALL_DATADIR}/kinoplan)
   install(EXPORT kinoplanTargets NAMESPACE kinoplan:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/kinoplan)
   configure_package_config_file(cmake/kinoplanConfig.cmake.in
     "${CMAKE_CURRENT_BINARY_DIR}/kinoplanConfig.cmake"

@@ -17,8 +17,11 @@ pybind11_add_module(_core
   src/bind_wheeled.cpp
   src/bind_phase_models.cpp
   src/bind_lagrangian_games.cpp
-  src/bind_curves.cpp)
+  src/bind_curves.cpp
+  src/bind_collision.cpp)
 target_link_libraries(_core PRIVATE kinoplan kinoplan_project_flags)
 if(SKBUILD)
   install(TARGETS _core DESTINATION kinoplan)
+  # The built-in scenarios ship inside the package (kinoplan/data/scenarios, see scenarios.py).
+  install(DIRECTORY "${PROJECT_SOURCE_DIR}/data/scenarios" DESTINATION kinoplan/data)
 endif()

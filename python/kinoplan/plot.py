@@ -60,3 +60,149 @@ def curve(
             ax.fill(body[:, 0], body[:, 1], facecolor="none", edgecolor=color, linewidth=0.8, alpha=0.7)
     ax.set_aspect("equal", adjustable="datalim")
     return ax
+
+
+# ---------------------------------------------------------------------------------------------
+# Scenarios
+# ---------------------------------------------------------------------------------------------
+
+
+def _shape_outline(shape: dict, pose: Optional[np.ndarray] = None, samples: int = 48) -> np.ndarray:
+    """Outline (k, 2) of a planar shape dict (``World2D.obstacles``, ``Robot.bodies``), placed at pose."""
+    kind = shape["type"]
+    if kind == "circle":
+        a = np.linspace(0.0, 2.0 * math.pi, samples)
+        points = np.asarray(shape["center"]) + shape["radius"] * np.column_stack([np.cos(a), np.sin(a)])
+    elif kind == "box":
+        hx, hy = 0.5 * np.asarray(shape["size"])
+        c, s = math.cos(shape["angle"]), math.sin(shape["angle"])
+        corners = np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]])
+        points = corners @ np.array([[c, -s], [s, c]]).T + np.asarray(shape["center"])
+    else:
+        points = np.asarray(shape["vertices"], dtype=float)
+    if pose is not None:
+        c, s = math.cos(pose[2]), math.sin(pose[2])
+        points = points @ np.array([[c, -s], [s, c]]).T + np.asarray(pose[:2])
+    return points
+
+
+def _draw_robot_2d(ax: Any, robot: Any, q: np.ndarray, color: str, label: Optional[str]) -> None:
+    poses = robot.poses(q)
+    for k, (body, pose) in enumerate(zip(robot.bodies, poses)):
+        outline = _shape_outline(body, pose)
+        ax.fill(outline[:, 0], outline[:, 1], facecolor=color, edgecolor=color, alpha=0.45,
+                label=label if k == 0 else None)
+    if robot.linkage == "planar_arm":  # the links' centre lines, joint to joint
+        ax.plot(poses[:, 0], poses[:, 1], "o", color=color, markersize=3)
+
+
+def _goal_patch_2d(ax: Any, scenario: Any) -> None:
+    import matplotlib.patches as patches
+
+    goal = scenario.goal
+    c = goal.center
+    if scenario.robot.linkage == "planar_arm":
+        return  # the goal lives in joint space; the robot drawn at its centre shows it
+    if goal.radius is not None:
+        ax.add_patch(patches.Circle((c[0], c[1]), goal.radius, fill=False, edgecolor="tab:green", linestyle="--",
+                                    label="goal region"))
+    else:
+        tx, ty = goal.tolerance[0], goal.tolerance[1]
+        ax.add_patch(patches.Rectangle((c[0] - tx, c[1] - ty), 2 * tx, 2 * ty, fill=False, edgecolor="tab:green",
+                                       linestyle="--", label="goal region"))
+
+
+def _box_faces(center: np.ndarray, size: np.ndarray, rotation: np.ndarray) -> list:
+    signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
+    corners = (signs * (0.5 * np.asarray(size))) @ np.asarray(rotation).T + np.asarray(center)
+    faces = [[0, 1, 3, 2], [4, 5, 7, 6], [0, 1, 5, 4], [2, 3, 7, 6], [0, 2, 6, 4], [1, 3, 7, 5]]
+    return [corners[f] for f in faces]
+
+
+def _quaternion_matrix(h: np.ndarray) -> np.ndarray:
+    a, b, c, d = np.asarray(h, dtype=float) / np.linalg.norm(h)
+    return np.array([[a * a + b * b - c * c - d * d, 2 * (b * c - a * d), 2 * (b * d + a * c)],
+                     [2 * (b * c + a * d), a * a - b * b + c * c - d * d, 2 * (c * d - a * b)],
+                     [2 * (b * d - a * c), 2 * (c * d + a * b), a * a - b * b - c * c + d * d]])
+
+
+def _solid_faces(shape: dict, position: np.ndarray, rotation: np.ndarray) -> list:
+    """Polygons approximating a 3-D shape dict, placed by (position, rotation)."""
+    kind = shape["type"]
+    place = lambda p: np.asarray(p) @ rotation.T + position  # noqa: E731
+    if kind == "box":
+        return [place(f) for f in _box_faces(shape["center"], shape["size"], shape["rotation"])]
+    if kind == "mesh":
+        v = np.asarray(shape["vertices"])
+        return [place(v[t]) for t in np.asarray(shape["triangles"])]
+    if kind == "sphere":
+        u, w = np.meshgrid(np.linspace(0, 2 * math.pi, 13), np.linspace(0, math.pi, 7))
+        pts = np.stack([np.cos(u) * np.sin(w), np.sin(u) * np.sin(w), np.cos(w)], axis=-1) * shape["radius"]
+        pts = pts + np.asarray(shape["center"])
+        return [place(np.array([pts[i, j], pts[i, j + 1], pts[i + 1, j + 1], pts[i + 1, j]]))
+                for i in range(pts.shape[0] - 1) for j in range(pts.shape[1] - 1)]
+    # cylinder: side quads around the rotated z axis
+    a = np.linspace(0, 2 * math.pi, 17)
+    r, h = shape["radius"], 0.5 * shape["length"]
+    local = lambda x, y, z: np.asarray(shape["rotation"]) @ np.array([x, y, z]) + np.asarray(shape["center"])  # noqa: E731
+    return [place(np.array([local(r * math.cos(a[i]), r * math.sin(a[i]), -h), local(r * math.cos(a[i + 1]), r * math.sin(a[i + 1]), -h),
+                            local(r * math.cos(a[i + 1]), r * math.sin(a[i + 1]), h), local(r * math.cos(a[i]), r * math.sin(a[i]), h)]))
+            for i in range(len(a) - 1)]
+
+
+def scenario(scenario: Any, ax: Optional[Any] = None, title: Optional[str] = None) -> Any:
+    """Draw a :class:`kinoplan.Scenario`: the obstacles, the robot at the start (blue) and at the goal
+    centre (green), the goal region (dashed) and the workspace bounds.
+
+    Planar scenarios are drawn in the (x, y) plane (an arm's workspace around its base); spatial
+    ones on 3-D axes. Returns the axes.
+    """
+    import matplotlib.pyplot as plt
+
+    spatial = scenario.dimension == 3
+    if ax is None:
+        fig = plt.figure(figsize=(6, 6))
+        ax = fig.add_subplot(projection="3d") if spatial else fig.add_subplot()
+    lower, upper = scenario.bounds
+    if spatial:
+        from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+        faces = []
+        for shape in scenario.world.obstacles:
+            faces += _solid_faces(shape, np.zeros(3), np.eye(3))
+        ax.add_collection3d(Poly3DCollection(faces, facecolor="0.6", edgecolor="0.3", linewidth=0.3, alpha=0.35))
+        for state, color in ((scenario.start, "tab:blue"), (scenario.goal.center, "tab:green")):
+            q = scenario.configuration(state)
+            body = []
+            for part in scenario.robot.bodies:
+                body += _solid_faces(part, q[:3], _quaternion_matrix(q[3:7]))
+            ax.add_collection3d(Poly3DCollection(body, facecolor=color, edgecolor=color, alpha=0.6))
+        ax.set_xlim(lower[0], upper[0])
+        ax.set_ylim(lower[1], upper[1])
+        ax.set_zlim(lower[2], upper[2])
+        ax.set_xlabel("x")
+        ax.set_ylabel("y")
+        ax.set_zlabel("z")
+    else:
+        for shape in scenario.world.obstacles:
+            outline = _shape_outline(shape)
+            ax.fill(outline[:, 0], outline[:, 1], facecolor="0.55", edgecolor="0.25", linewidth=0.6)
+        robot = scenario.robot
+        _draw_robot_2d(ax, robot, scenario.configuration(scenario.start), "tab:blue", "start")
+        _draw_robot_2d(ax, robot, scenario.configuration(scenario.goal.center), "tab:green", "goal")
+        _goal_patch_2d(ax, scenario)
+        if robot.linkage == "planar_arm":
+            reach = sum(np.ptp(_shape_outline(b), axis=0).max() for b in robot.bodies) * 1.1
+            base = robot.poses(scenario.configuration(scenario.start))[0, :2]
+            ax.set_xlim(base[0] - reach, base[0] + reach)
+            ax.set_ylim(base[1] - reach, base[1] + reach)
+        else:
+            margin = 0.03 * max(upper[0] - lower[0], upper[1] - lower[1])
+            ax.set_xlim(lower[0] - margin, upper[0] + margin)
+            ax.set_ylim(lower[1] - margin, upper[1] + margin)
+            ax.plot([lower[0], upper[0], upper[0], lower[0], lower[0]], [lower[1], lower[1], upper[1], upper[1], lower[1]],
+                    color="0.3", linewidth=0.8)
+        ax.set_aspect("equal")
+        ax.legend(loc="upper left", fontsize="small")
+    ax.set_title(title if title is not None else scenario.name)
+    return ax

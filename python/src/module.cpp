@@ -15,4 +15,5 @@ PYBIND11_MODULE(_core, m) {
   kinoplan::python::bind_lagrangian_games(systems, games);
   auto curves = m.def_submodule("curves", "The optimal curves of Section 15.3: Dubins, Reeds-Shepp, Balkcom-Mason.");
   kinoplan::python::bind_curves(curves);
+  kinoplan::python::bind_collision(m);
 }

@@ -30,6 +30,11 @@ add_executable(kinoplan_world_tests test_world2d.cpp test_validity.cpp test_robo
 target_link_libraries(kinoplan_world_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_project_flags)
 catch_discover_tests(kinoplan_world_tests)
 
+# Scenario files and the built-in scenario library.
+add_executable(kinoplan_scenario_tests test_scenario.cpp)
+target_link_libraries(kinoplan_scenario_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_project_flags)
+catch_discover_tests(kinoplan_scenario_tests)
+
 # Counts heap allocations around the hot loop; a program of its own because it replaces the
 # global operator new (not under the sanitizers, which own the allocator).
 if(NOT KINOPLAN_SANITIZE)

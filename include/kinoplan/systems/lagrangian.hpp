@@ -269,7 +269,11 @@ public:
     same_size(p.masses, "masses");
     same_size(p.inertias, "inertias");
     for (std::size_t i = 0; i < n; ++i) {
-      const std::string index = "[" + std::to_string(i) + "]";
+      // Appended rather than "[" + to_string(i): GCC 12 warns falsely (-Wrestrict, PR 105329) on
+      // the operator+(const char*, string&&) form once inlined.
+      std::string index("[");
+      index += std::to_string(i);
+      index += ']';
       check::positive(p.link_lengths[i], where, "link_lengths" + index);
       check::non_negative(p.com_distances[i], where, "com_distances" + index);
       check::positive(p.masses[i], where, "masses" + index);
