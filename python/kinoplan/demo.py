@@ -4,7 +4,11 @@ Simulates a unicycle (13.18) and a pendulum (13.65) with every integrator, print
 error against the exact solution (unicycle arcs) or a tight-tolerance CVODE reference
 (pendulum); computes the Dubins, Reeds-Shepp and Balkcom-Mason optimal paths between the same
 pairs of configurations (Implementation 16 of Chapter 15), checks that simulating each path's
-controls reaches its goal, and writes a picture of all of it.
+controls reaches its goal, and writes a picture of all of it. Then it takes the built-in
+parallel-parking scenarios, joins start and goal by the shortest Reeds-Shepp path, and lets the
+scenario's validity checker decide whether that path is collision-free (it is not: the analytic
+curve ignores the parked cars, which is what the planners of issue 6 are for), drawn in a second
+picture.
 """
 
 from __future__ import annotations
@@ -154,12 +158,43 @@ def curves_table() -> List[Tuple[Tuple[float, float, float], List["kp.curves.Cur
     return out
 
 
+def scenario_check(out: str) -> None:
+    """The shortest Reeds-Shepp path from start to goal of two parking scenarios, simulated and
+    checked by the scenario's ValidityChecker (segments by clearance-certified bisection)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    print("\nscenario check: the shortest Reeds-Shepp path, start to goal, checked for collisions")
+    fig, axes = plt.subplots(2, 1, figsize=(12, 7))
+    for ax, clearance in zip(axes, (3.0, 1.2)):
+        scenario = kp.scenarios.get("parallel_parking", clearance=clearance)
+        car = scenario.system
+        radius = 2.6 / math.tan(0.6)  # wheelbase / tan(max_steer) of the scenario's car
+        path = kp.curves.reeds_shepp(scenario.start, scenario.goal.center, radius)
+        trajectory = kp.simulate(path.system, path.start, path.controls, integrator="rk4", step=0.01)
+        verdict = scenario.checker().trajectory_valid(trajectory)
+        reached = scenario.goal.contains(trajectory.final_state)
+        state = "collision-free" if verdict else f"collides at t = {verdict.first_invalid_time:.2f}"
+        print(f"  {scenario.name} (clearance {clearance:g}, {type(car).__name__}): {path.word}, length "
+              f"{path.length:.2f}, reaches the goal: {reached}, {state}")
+        kp.plot.scenario(scenario, ax=ax, title=f"{scenario.name}, clearance {clearance:g}: {path.word}, {state}")
+        ax.plot(trajectory.x[:, 0], trajectory.x[:, 1], "k-", lw=1)
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+    print(f"wrote {out}")
+
+
 def main(argv: Optional[List[str]] = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", default="kinoplan-demo.png", help="picture to write (PNG)")
     parser.add_argument("--step", type=float, default=0.01, help="internal integration step")
     args = parser.parse_args(argv)
     run(args.out, args.step)
+    root, dot, ext = args.out.rpartition(".")
+    scenario_check(f"{root}-scenario.{ext}" if dot else f"{args.out}-scenario.png")
     return 0
 
 
