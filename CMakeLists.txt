@@ -38,6 +38,12 @@ target_compile_features(kinoplan PUBLIC cxx_std_20)
 target_include_directories(kinoplan PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# Consumers of the installed library use the Eigen alignment it was built with (see
+# cmake/KinoplanProjectFlags.cmake): otherwise a Scenario built by the library and read by a
+# consumer compiled for another instruction set would have another layout.
+target_compile_definitions(kinoplan INTERFACE
+  $<INSTALL_INTERFACE:EIGEN_MAX_ALIGN_BYTES=${KINOPLAN_EIGEN_ALIGN_BYTES}>
+  $<INSTALL_INTERFACE:EIGEN_MAX_STATIC_ALIGN_BYTES=${KINOPLAN_EIGEN_ALIGN_BYTES}>)
 target_link_libraries(kinoplan
   PUBLIC Eigen3::Eigen
   PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixdense

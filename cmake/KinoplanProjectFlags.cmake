@@ -29,3 +29,21 @@ if(KINOPLAN_NATIVE_ARCH)
     message(STATUS "kinoplan: the compiler does not accept -march=native; building for the default target")
   endif()
 endif()
+
+# Eigen's alignment of fixed-size types (and so the layout of every struct holding one, e.g. a
+# Scenario) depends on the instruction set: 32 bytes with AVX, 16 without. An installed kinoplan
+# tells its consumers the alignment it was built with (EIGEN_MAX_ALIGN_BYTES and
+# EIGEN_MAX_STATIC_ALIGN_BYTES, see the root
+# CMakeLists), so that a consumer compiled without -march=native agrees with the library.
+include(CheckCXXSourceCompiles)
+set(CMAKE_REQUIRED_FLAGS "")
+if(KINOPLAN_NATIVE_ARCH AND KINOPLAN_HAS_MARCH_NATIVE)
+  set(CMAKE_REQUIRED_FLAGS "-march=native -mno-avx512f")
+endif()
+check_cxx_source_compiles("#ifndef __AVX__\n#error no AVX\n#endif\nint main() { return 0; }" KINOPLAN_BUILT_WITH_AVX)
+unset(CMAKE_REQUIRED_FLAGS)
+if(KINOPLAN_BUILT_WITH_AVX)
+  set(KINOPLAN_EIGEN_ALIGN_BYTES 32)
+else()
+  set(KINOPLAN_EIGEN_ALIGN_BYTES 16)
+endif()
