@@ -1,6 +1,6 @@
 // kinoplan-bench: side-by-side benchmarks of kinoplan against established tools.
 //
-//   kinoplan-bench integrate|curves [--repeats N] [--scale X] [--json FILE] [--csv FILE] [--quiet]
+//   kinoplan-bench integrate|curves|collision [--repeats N] [--scale X] [--json FILE] [--csv FILE] [--quiet]
 
 #include <cmath>
 #include <cstdio>
@@ -87,6 +87,7 @@ constexpr const char* usage = R"(usage: kinoplan-bench SUITE [options]
 suites:
   integrate     RK4 propagation throughput vs OMPL control::ODEBasicSolver (the model catalog)
   curves        Dubins / Reeds-Shepp queries vs OMPL's state spaces; Balkcom-Mason (ours only)
+  collision     car state checks in a 100-obstacle world vs plain FCL and OMPL's validity path
 
 options:
   --repeats N   timed repeats per measurement; the median is reported (default 7)
@@ -157,6 +158,8 @@ int main(int argc, char** argv) {
     rows = run_integrate_suite(options);
   } else if (suite == "curves") {
     rows = run_curves_suite(options);
+  } else if (suite == "collision") {
+    rows = run_collision_suite(options);
   } else {
     usage_error("unknown suite '" + suite + "'");
   }

@@ -26,8 +26,10 @@ target_link_libraries(kinoplan_curve_tests PRIVATE kinoplan kinoplan_ompl Catch2
 catch_discover_tests(kinoplan_curve_tests)
 
 # 2-D worlds and collision checking through FCL, checked against closed forms and brute force.
-add_executable(kinoplan_world_tests test_world2d.cpp test_validity.cpp test_robot2d.cpp test_world3d.cpp)
+add_executable(kinoplan_world_tests test_world2d.cpp test_validity.cpp test_world3d.cpp test_robot2d.cpp)
 target_link_libraries(kinoplan_world_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_project_flags)
+# test_world2d.cpp compares World2D's planar narrow phase with FCL's own answers.
+target_link_libraries(kinoplan_world_tests PRIVATE fcl)
 catch_discover_tests(kinoplan_world_tests)
 
 # Scenario files and the built-in scenario library.

@@ -1,12 +1,23 @@
-// 2-D worlds on FCL: contact and clearance against hand-computed geometry and against an
-// independent brute-force implementation of planar distances (no FCL) over all obstacles.
+// 2-D worlds: contact and clearance against hand-computed geometry, against an independent
+// brute-force implementation of planar distances (no FCL) over all obstacles, and against FCL's
+// own narrow phase on the prisms (World2D's planar closed forms replaced it).
 #include <catch2/catch.hpp>
+
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/convex.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/collision_object.h>
+#include <fcl/narrowphase/distance.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <random>
 #include <thread>
+#include <type_traits>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -25,10 +36,16 @@ using Outline = std::vector<V2>;
 namespace {
 
 constexpr double pi = 3.14159265358979323846;
-// World2D asks FCL's GJK (libccd) for a distance tolerance of 1e-10 (FCL's default 1e-6 gave
-// errors up to 5e-5); circle pairs and circle-box pairs use closed forms. Clearances that go
-// through GJK are compared at 1e-8.
+// World2D's planar closed forms are exact up to rounding: against hand-computed distances and the
+// FCL-free brute force below they are compared at 1e-12 (measured: at most about 4e-15). FCL's GJK
+// (libccd), the reference of the FCL test below, is asked for a distance tolerance of 1e-10 (its
+// default 1e-6 gave errors up to 5e-5) and comes within about 5e-9: that comparison uses 1e-8.
+constexpr double exact_tol = 1e-12;
 constexpr double gjk_tol = 1e-8;
+
+// Catch's Approx(x).margin(m) also keeps its default relative epsilon (about 1.2e-5 |x|), which
+// would pass errors far above m: every comparison here is |value - x| <= m, nothing else.
+Approx near(double value, double margin) { return Approx(value).epsilon(0.0).margin(margin); }
 
 // ---- independent planar geometry (brute force, no FCL) -----------------------------------------
 double cross(const V2& a, const V2& b) { return a.x() * b.y() - a.y() * b.x(); }
@@ -123,19 +140,19 @@ TEST_CASE("Circle against circle: contact and clearance equal the centre distanc
   world.add_circle(V2(0, 0), 1.0);
   const auto robot = Footprint::circle(0.5);
   CHECK_FALSE(world.collides(robot, Eigen::Vector3d(1.6, 0, 0.3)));
-  CHECK(world.clearance(robot, Eigen::Vector3d(1.6, 0, 0.3)) == Approx(0.1).margin(1e-12));
+  CHECK(world.clearance(robot, Eigen::Vector3d(1.6, 0, 0.3)) == near(0.1, 1e-12));
   CHECK(world.collides(robot, Eigen::Vector3d(1.4, 0, 0)));
   CHECK(world.clearance(robot, Eigen::Vector3d(1.4, 0, 0)) == 0.0);
   // Off-axis: |(3, 4)| - 1.5 = 3.5.
-  CHECK(world.clearance(robot, Eigen::Vector3d(3, 4, 2.0)) == Approx(3.5).margin(1e-12));
+  CHECK(world.clearance(robot, Eigen::Vector3d(3, 4, 2.0)) == near(3.5, 1e-12));
   // A circle footprint off the robot's origin: centre at (1, 0) in the robot frame, heading pi/2
   // puts it at (x, y + 1).
   const Footprint offset(Circle(V2(1, 0), 0.5));
-  CHECK(world.clearance(offset, Eigen::Vector3d(0, 2, pi / 2)) == Approx(1.5).margin(1e-12));
+  CHECK(world.clearance(offset, Eigen::Vector3d(0, 2, pi / 2)) == near(1.5, 1e-12));
   // Bounding radii: the farthest footprint point from the robot's origin.
-  CHECK(offset.bounding_radius() == Approx(1.5));
-  CHECK(Footprint::box(V2(2, 1)).bounding_radius() == Approx(std::hypot(1.0, 0.5)));
-  CHECK(Footprint::polygon({V2(0, 0), V2(3, 0), V2(0, 4)}).bounding_radius() == Approx(4.0));
+  CHECK(offset.bounding_radius() == near(1.5, 1e-12));
+  CHECK(Footprint::box(V2(2, 1)).bounding_radius() == near(std::hypot(1.0, 0.5), 1e-12));
+  CHECK(Footprint::polygon({V2(0, 0), V2(3, 0), V2(0, 4)}).bounding_radius() == near(4.0, 1e-12));
   CHECK(offset.piece_count() == 1);
   CHECK(world.size() == 1);
   CHECK(World2D().clearance(robot, Eigen::Vector3d::Zero()) == std::numeric_limits<double>::infinity());
@@ -145,20 +162,20 @@ TEST_CASE("Circle against boxes: face and corner distances", "[world]") {
   World2D world;
   world.add_box(V2(0, 0), V2(2, 1));  // [-1, 1] x [-0.5, 0.5]
   const auto robot = Footprint::circle(0.5);
-  CHECK(world.clearance(robot, Eigen::Vector3d(1.7, 0, 0)) == Approx(0.2).margin(gjk_tol));
+  CHECK(world.clearance(robot, Eigen::Vector3d(1.7, 0, 0)) == near(0.2, exact_tol));
   CHECK_FALSE(world.collides(robot, Eigen::Vector3d(1.7, 0, 0)));
   // Nearest to the corner (1, 0.5): sqrt(0.8^2 + 0.5^2) - 0.5.
-  CHECK(world.clearance(robot, Eigen::Vector3d(1.8, 1.0, 0)) == Approx(std::hypot(0.8, 0.5) - 0.5).margin(gjk_tol));
+  CHECK(world.clearance(robot, Eigen::Vector3d(1.8, 1.0, 0)) == near(std::hypot(0.8, 0.5) - 0.5, exact_tol));
   CHECK(world.collides(robot, Eigen::Vector3d(0, 0.9, 0)));
   CHECK(world.clearance(robot, Eigen::Vector3d(0, 0.9, 0)) == 0.0);
 
   World2D rotated;  // a 2 x 2 square turned by pi/4: corner at (sqrt 2, 0)
   rotated.add_box(V2(0, 0), V2(2, 2), pi / 4);
-  CHECK(rotated.clearance(robot, Eigen::Vector3d(std::sqrt(2.0) + 0.6, 0, 0)) == Approx(0.1).margin(gjk_tol));
+  CHECK(rotated.clearance(robot, Eigen::Vector3d(std::sqrt(2.0) + 0.6, 0, 0)) == near(0.1, exact_tol));
   CHECK(rotated.collides(robot, Eigen::Vector3d(std::sqrt(2.0) + 0.4, 0, 0)));
   // Versus its face x + y = sqrt 2 at distance 0.3 + 0.5 along the normal (1, 1)/sqrt 2.
   const V2 p = V2(0.5, 0.5) * std::sqrt(2.0) + 0.8 * V2(1, 1).normalized();
-  CHECK(rotated.clearance(robot, Eigen::Vector3d(p.x(), p.y(), 0)) == Approx(0.3).margin(gjk_tol));
+  CHECK(rotated.clearance(robot, Eigen::Vector3d(p.x(), p.y(), 0)) == near(0.3, exact_tol));
 }
 
 TEST_CASE("Box against box with rotations", "[world]") {
@@ -166,21 +183,21 @@ TEST_CASE("Box against box with rotations", "[world]") {
   world.add_box(V2(0, 0), V2(2, 2));  // [-1, 1]^2
   const auto square = Footprint::box(V2(2, 2));
   // The robot's square turned by pi/4 reaches x - sqrt 2 toward the face x = 1.
-  CHECK(world.clearance(square, Eigen::Vector3d(2.5, 0, pi / 4)) == Approx(1.5 - std::sqrt(2.0)).margin(gjk_tol));
+  CHECK(world.clearance(square, Eigen::Vector3d(2.5, 0, pi / 4)) == near(1.5 - std::sqrt(2.0), exact_tol));
   CHECK_FALSE(world.collides(square, Eigen::Vector3d(2.5, 0, pi / 4)));
   CHECK(world.collides(square, Eigen::Vector3d(2.3, 0, pi / 4)));
   CHECK(world.clearance(square, Eigen::Vector3d(2.3, 0, pi / 4)) == 0.0);
   // Axis-aligned at 2.3 does not touch (gap 0.3): only the rotation brings contact.
-  CHECK(world.clearance(square, Eigen::Vector3d(2.3, 0, 0)) == Approx(0.3).margin(gjk_tol));
+  CHECK(world.clearance(square, Eigen::Vector3d(2.3, 0, 0)) == near(0.3, exact_tol));
   // A 2 x 1 robot turned by pi/2 is 1 wide along x: gap 3 - 0.5 - 1.
-  CHECK(world.clearance(Footprint::box(V2(2, 1)), Eigen::Vector3d(3, 0, pi / 2)) == Approx(1.5).margin(gjk_tol));
+  CHECK(world.clearance(Footprint::box(V2(2, 1)), Eigen::Vector3d(3, 0, pi / 2)) == near(1.5, exact_tol));
   // Corner to corner: (1.5, 1.5) against (1, 1).
-  CHECK(world.clearance(Footprint::box(V2(1, 1)), Eigen::Vector3d(2, 2, 0)) == Approx(std::sqrt(0.5)).margin(gjk_tol));
+  CHECK(world.clearance(Footprint::box(V2(1, 1)), Eigen::Vector3d(2, 2, 0)) == near(std::sqrt(0.5), exact_tol));
   // A rotated obstacle box: 2 x 2 at pi/4 has its corner at (3 - sqrt 2, 0) when centred at (3, 0).
   World2D diamond;
   diamond.add_box(V2(3, 0), V2(2, 2), pi / 4);
   CHECK(diamond.clearance(Footprint::box(V2(2, 2)), Eigen::Vector3d(0, 0, 0)) ==
-        Approx(2 - std::sqrt(2.0)).margin(gjk_tol));
+        near(2 - std::sqrt(2.0), exact_tol));
 }
 
 TEST_CASE("Polygon against circle in both orientations", "[world]") {
@@ -193,14 +210,14 @@ TEST_CASE("Polygon against circle in both orientations", "[world]") {
     world.add_polygon(outline);
     const auto robot = Footprint::circle(0.5);
     const V2 free = V2(2, 1.5) + 0.7 * n, hit = V2(2, 1.5) + 0.3 * n;
-    CHECK(world.clearance(robot, Eigen::Vector3d(free.x(), free.y(), 0)) == Approx(0.2).margin(gjk_tol));
+    CHECK(world.clearance(robot, Eigen::Vector3d(free.x(), free.y(), 0)) == near(0.2, exact_tol));
     CHECK_FALSE(world.collides(robot, Eigen::Vector3d(free.x(), free.y(), 0)));
     CHECK(world.collides(robot, Eigen::Vector3d(hit.x(), hit.y(), 0)));
     CHECK(world.collides(robot, Eigen::Vector3d(1, 1, 0)));  // wholly inside
   }
   const Polygon p(cw);
-  CHECK(p.area() == Approx(6.0));
-  CHECK(polygon_area(p.vertices()) == Approx(6.0));  // stored counter-clockwise
+  CHECK(p.area() == near(6.0, 1e-12));
+  CHECK(polygon_area(p.vertices()) == near(6.0, 1e-12));  // stored counter-clockwise
 }
 
 TEST_CASE("Non-convex polygon: a robot inside the notch touches nothing", "[world]") {
@@ -211,8 +228,8 @@ TEST_CASE("Non-convex polygon: a robot inside the notch touches nothing", "[worl
     CHECK(convex_ccw(piece));
     total += polygon_area(piece);
   }
-  CHECK(total == Approx(28.0));  // 36 minus the 2 x 4 notch
-  CHECK(u.area() == Approx(28.0));
+  CHECK(total == near(28.0, 1e-12));  // 36 minus the 2 x 4 notch
+  CHECK(u.area() == near(28.0, 1e-12));
 
   World2D world;
   world.add_polygon(u_shape);
@@ -220,12 +237,12 @@ TEST_CASE("Non-convex polygon: a robot inside the notch touches nothing", "[worl
   CHECK(world.piece_count() == u.convex_pieces().size());
   // Notch: x in [2, 4], y in [2, 6]. A disc of radius 0.5 at (3, 4) is 0.5 from both walls.
   CHECK_FALSE(world.collides(Footprint::circle(0.5), Eigen::Vector3d(3, 4, 0)));
-  CHECK(world.clearance(Footprint::circle(0.5), Eigen::Vector3d(3, 4, 0)) == Approx(0.5).margin(1e-12));
+  CHECK(world.clearance(Footprint::circle(0.5), Eigen::Vector3d(3, 4, 0)) == near(0.5, 1e-12));
   CHECK(world.collides(Footprint::circle(1.1), Eigen::Vector3d(3, 4, 0)));
   // A 1.5 x 1 box: 0.25 from the walls; turned by pi/2, 0.5 from the walls.
   const auto box = Footprint::box(V2(1.5, 1));
-  CHECK(world.clearance(box, Eigen::Vector3d(3, 4, 0)) == Approx(0.25).margin(gjk_tol));
-  CHECK(world.clearance(box, Eigen::Vector3d(3, 4, pi / 2)) == Approx(0.5).margin(gjk_tol));
+  CHECK(world.clearance(box, Eigen::Vector3d(3, 4, 0)) == near(0.25, exact_tol));
+  CHECK(world.clearance(box, Eigen::Vector3d(3, 4, pi / 2)) == near(0.5, exact_tol));
   // Turned by pi/4 its half-diagonal sqrt(1.5^2 + 1)/2 ~ 0.901 stays short of the walls at 1;
   // a 2.5 x 1 box does not fit.
   CHECK_FALSE(world.collides(box, Eigen::Vector3d(3, 4, pi / 4)));
@@ -233,7 +250,7 @@ TEST_CASE("Non-convex polygon: a robot inside the notch touches nothing", "[worl
   // The non-convex footprint: an L of outline area 3 fits in the notch.
   const auto ell = Footprint::polygon({V2(-0.5, -0.5), V2(0.5, -0.5), V2(0.5, 0), V2(0, 0), V2(0, 1), V2(-0.5, 1)});
   CHECK(ell.piece_count() == 2);
-  CHECK(world.clearance(ell, Eigen::Vector3d(3, 4, 0)) == Approx(0.5).margin(gjk_tol));
+  CHECK(world.clearance(ell, Eigen::Vector3d(3, 4, 0)) == near(0.5, exact_tol));
 }
 
 TEST_CASE("Convex decomposition tiles non-convex polygons", "[world]") {
@@ -252,7 +269,7 @@ TEST_CASE("Convex decomposition tiles non-convex polygons", "[world]") {
       CHECK(convex_ccw(piece));
       total += polygon_area(piece);
     }
-    CHECK(total == Approx(std::abs(polygon_area(outline))).epsilon(1e-12));
+    CHECK(total == near(std::abs(polygon_area(outline)), 1e-12));
     CHECK(p.convex_pieces().size() < outline.size() - 2);  // fewer than the triangles
   }
   // Collinear vertices are dropped; a convex outline is one piece.
@@ -340,18 +357,18 @@ TEST_CASE("A 100-obstacle random world agrees with brute force over all obstacle
       }
       // The broad phase misses nothing: same answer as asking every obstacle.
       REQUIRE(hit == any);
-      REQUIRE(clearance == Approx(nearest).margin(1e-12));
+      REQUIRE(clearance == near(nearest, 1e-12));
       // And the planar geometry is right (random poses avoid grazing contact almost surely).
       REQUIRE(hit == (exact == 0.0));
-      REQUIRE(clearance == Approx(exact).margin(gjk_tol));
+      REQUIRE(clearance == near(exact, exact_tol));
       worst = std::max(worst, std::abs(clearance - exact));
       (hit ? hits : misses)++;
     }
   // Both outcomes well represented, so the comparison is not vacuous.
   CHECK(hits > 100);
   CHECK(misses > 100);
-  INFO("largest clearance error " << worst);  // measured: about 5e-10
-  CHECK(worst <= gjk_tol);
+  INFO("largest clearance error " << worst);  // measured: about 4e-15
+  CHECK(worst <= exact_tol);
 }
 
 TEST_CASE("Concurrent const queries give the sequential answers", "[world]") {
@@ -406,4 +423,189 @@ TEST_CASE("Bad shapes and poses throw naming the field", "[world]") {
   CHECK_THROWS_WITH(world.clearance(Footprint::circle(1), Eigen::Vector3d(0, 0, nan)), Contains("World2D::clearance: pose must be finite"));
   CHECK_THROWS_WITH(Footprint::circle(-2), Contains("Circle: radius"));
   CHECK_THROWS_WITH(Footprint::box(V2(0, 1)), Contains("OrientedBox: size"));
+}
+
+namespace {
+
+// ---- FCL's answer on the same solids (world.hpp: a disc is a sphere, a box an FCL box of height
+// 2, a convex piece a prism over z in [-1, 1]) ---------------------------------------------------
+fcl::Transform3d planar_tf(const V2& p, double angle) {
+  fcl::Transform3d t = fcl::Transform3d::Identity();
+  t.linear() = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  t.translation() = Eigen::Vector3d(p.x(), p.y(), 0.0);
+  return t;
+}
+
+using FclSolids = std::vector<std::pair<std::shared_ptr<fcl::CollisionGeometryd>, fcl::Transform3d>>;
+
+FclSolids fcl_solids(const kinoplan::collision::Shape2D& shape) {
+  FclSolids out;
+  if (const auto* c = std::get_if<Circle>(&shape)) {
+    out.emplace_back(std::make_shared<fcl::Sphered>(c->radius()), planar_tf(c->center(), 0));
+  } else if (const auto* b = std::get_if<OrientedBox>(&shape)) {
+    out.emplace_back(std::make_shared<fcl::Boxd>(b->size().x(), b->size().y(), 2.0), planar_tf(b->center(), b->angle()));
+  } else {
+    for (const auto& piece : std::get<Polygon>(shape).convex_pieces()) {
+      const int n = static_cast<int>(piece.size());
+      auto vertices = std::make_shared<std::vector<fcl::Vector3d>>();
+      for (const double z : {-1.0, 1.0})
+        for (const V2& p : piece) vertices->emplace_back(p.x(), p.y(), z);
+      auto faces = std::make_shared<std::vector<int>>();
+      faces->push_back(n);
+      for (int i = n - 1; i >= 0; --i) faces->push_back(i);
+      faces->push_back(n);
+      for (int i = 0; i < n; ++i) faces->push_back(n + i);
+      for (int i = 0; i < n; ++i) faces->insert(faces->end(), {4, i, (i + 1) % n, n + (i + 1) % n, n + i});
+      out.emplace_back(std::make_shared<fcl::Convexd>(vertices, n + 2, faces), fcl::Transform3d::Identity());
+    }
+  }
+  return out;
+}
+
+struct FclAnswer {
+  bool collides = false;
+  double distance = std::numeric_limits<double>::infinity();
+};
+
+/// fcl::collide and fcl::distance over every pair of pieces (no broad phase).
+FclAnswer fcl_answer(const FclSolids& robot, const Eigen::Vector3d& pose, const FclSolids& obstacle) {
+  FclAnswer a;
+  const fcl::Transform3d placed = planar_tf(pose.head<2>(), pose.z());
+  for (const auto& [rg, rt] : robot)
+    for (const auto& [og, ot] : obstacle) {
+      const fcl::CollisionObjectd r(rg, placed * rt), o(og, ot);
+      fcl::CollisionRequestd creq;
+      fcl::CollisionResultd cres;
+      a.collides = a.collides || fcl::collide(&r, &o, creq, cres) > 0;
+      fcl::DistanceRequestd dreq;
+      dreq.distance_tolerance = 1e-10;
+      fcl::DistanceResultd dres;
+      fcl::distance(&r, &o, dreq, dres);
+      a.distance = std::min(a.distance, std::max(0.0, dres.min_distance));
+    }
+  return a;
+}
+
+kinoplan::collision::Shape2D random_shape(std::mt19937& rng, int kind, const V2& c) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  switch (kind) {
+    case 0: return Circle(c, 0.2 + 0.8 * u(rng));
+    case 1: return OrientedBox(c, V2(0.2 + 1.5 * u(rng), 0.2 + 1.5 * u(rng)), 2 * pi * u(rng));
+    case 2: {  // convex: points on an ellipse at sorted random angles
+      std::vector<double> angles;
+      const int n = 3 + static_cast<int>(6 * u(rng));
+      for (int k = 0; k < n; ++k) angles.push_back(2 * pi * (k + 0.8 * u(rng)) / n);
+      const double rx = 0.3 + u(rng), ry = 0.3 + u(rng);
+      Outline p;
+      for (double a : angles) p.push_back(c + V2(rx * std::cos(a), ry * std::sin(a)));
+      return Polygon(p);
+    }
+    default: {  // non-convex star
+      const double r = 0.4 + 0.8 * u(rng), turn = 2 * pi * u(rng);
+      Outline p;
+      for (int k = 0; k < 10; ++k) {
+        const double rk = (k % 2 ? 0.3 + 0.4 * u(rng) : 1.0) * r, a = turn + 2 * pi * k / 10;
+        p.push_back(c + rk * V2(std::cos(a), std::sin(a)));
+      }
+      return Polygon(p);
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("The planar narrow phase agrees with FCL on random pairs of every shape kind", "[world]") {
+  // Every robot kind (disc, box, convex polygon, non-convex polygon; centred off the robot's
+  // origin) against every obstacle kind, at random poses near contact: contact equals FCL's
+  // fcl::collide on the prisms, clearance FCL's fcl::distance (GJK at 1e-10).
+  std::mt19937 rng(20261216);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int hits = 0, misses = 0;
+  double worst = 0.0;
+  for (int robot_kind = 0; robot_kind < 4; ++robot_kind)
+    for (int obstacle_kind = 0; obstacle_kind < 4; ++obstacle_kind)
+      for (int trial = 0; trial < 150; ++trial) {
+        const auto robot_shape = random_shape(rng, robot_kind, V2(0.5 * u(rng), 0.3 * u(rng)));
+        const auto obstacle = random_shape(rng, obstacle_kind, V2(10 * u(rng), 10 * u(rng)));
+        const Footprint footprint = std::visit([](const auto& s) { return Footprint(s); }, robot_shape);
+        World2D world;
+        world.add(obstacle);
+        const V2 target = std::visit(
+            [](const auto& s) -> V2 {
+              if constexpr (std::is_same_v<std::decay_t<decltype(s)>, Polygon>) return s.vertices()[0];
+              else return s.center();
+            },
+            obstacle);
+        // Poses within about 2.5 of the obstacle: contact and near misses both frequent.
+        const Eigen::Vector3d pose(target.x() - 2 + 4 * u(rng), target.y() - 2 + 4 * u(rng), -pi + 2 * pi * u(rng));
+        const FclAnswer fcl = fcl_answer(fcl_solids(robot_shape), pose, fcl_solids(obstacle));
+        const bool hit = world.collides(footprint, pose);
+        const double clearance = world.clearance(footprint, pose);
+        INFO("robot kind " << robot_kind << " obstacle kind " << obstacle_kind << " trial " << trial);
+        REQUIRE(hit == fcl.collides);  // random poses: no grazing contact, almost surely
+        REQUIRE(hit == (clearance == 0.0));
+        REQUIRE(clearance == near(fcl.distance, gjk_tol));
+        worst = std::max(worst, std::abs(clearance - fcl.distance));
+        (hit ? hits : misses)++;
+      }
+  CHECK(hits > 600);
+  CHECK(misses > 600);
+  INFO("largest clearance difference to FCL " << worst);
+  CHECK(worst <= gjk_tol);
+}
+
+TEST_CASE("Touching shapes: contact at zero gap and clearance exact", "[world]") {
+  // Closed forms at gaps 0 and +-1e-9: a unit square robot beside the square [-1, 1]^2, a disc
+  // beside a polygon edge, and a disc beside a disc.
+  World2D world;
+  world.add_box(V2(0, 0), V2(2, 2));
+  const auto square = Footprint::box(V2(1, 1));
+  for (const double gap : {1e-9, 1e-6, 0.25}) {
+    CHECK_FALSE(world.collides(square, Eigen::Vector3d(1.5 + gap, 0.3, 0)));
+    CHECK(world.clearance(square, Eigen::Vector3d(1.5 + gap, 0.3, 0)) == near(gap, 1e-15));
+    CHECK(world.collides(square, Eigen::Vector3d(1.5 - gap, 0.3, 0)));
+  }
+  World2D tri;
+  tri.add_polygon({V2(0, 0), V2(4, 0), V2(0, 3)});
+  const V2 n = V2(3, 4) / 5.0, foot = V2(2, 1.5);
+  for (const double gap : {1e-9, 0.1}) {
+    const V2 p = foot + (0.5 + gap) * n;
+    CHECK_FALSE(tri.collides(Footprint::circle(0.5), Eigen::Vector3d(p.x(), p.y(), 1.0)));
+    CHECK(tri.clearance(Footprint::circle(0.5), Eigen::Vector3d(p.x(), p.y(), 1.0)) == near(gap, 1e-14));
+    const V2 q = foot + (0.5 - gap) * n;
+    CHECK(tri.collides(Footprint::circle(0.5), Eigen::Vector3d(q.x(), q.y(), 1.0)));
+  }
+  // Vertex to vertex: the robot square at (2, 2) has its corner at (1.5, 1.5), the obstacle at (1, 1).
+  CHECK(world.clearance(square, Eigen::Vector3d(2, 2, 0)) == near(std::sqrt(0.5), 1e-14));
+}
+
+TEST_CASE("A world too large for the flat scan gives the flat scan's answers", "[world]") {
+  // Above World2D's flat-scan limit (1024 pieces) collision queries descend FCL's tree instead:
+  // the answers must equal those of the same obstacles asked one world each.
+  std::mt19937 rng(20261217);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  World2D world;
+  std::vector<World2D> singles;
+  for (int i = 0; i < 1300; ++i) {
+    const auto shape = random_shape(rng, i % 3, V2(60 * u(rng), 60 * u(rng)));  // discs, boxes, convex
+    world.add(shape);
+    singles.emplace_back().add(shape);
+  }
+  REQUIRE(world.piece_count() > 1024);
+  const auto robot = Footprint::polygon({V2(-0.6, -0.3), V2(0.6, -0.3), V2(0.6, 0), V2(0, 0), V2(0, 0.5), V2(-0.6, 0.5)});
+  int hits = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const Eigen::Vector3d pose(60 * u(rng), 60 * u(rng), -pi + 2 * pi * u(rng));
+    bool any = false;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const auto& single : singles) {
+      any = any || single.collides(robot, pose);
+      nearest = std::min(nearest, single.clearance(robot, pose));
+    }
+    REQUIRE(world.collides(robot, pose) == any);
+    REQUIRE(world.clearance(robot, pose) == near(nearest, 1e-12));
+    hits += any;
+  }
+  CHECK(hits > 30);
+  CHECK(hits < 270);
 }

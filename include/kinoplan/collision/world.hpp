@@ -4,7 +4,8 @@
 /// configuration q = (x, y, theta): decides q in C_obs of (4.34), so that X_obs follows by (14.2)
 /// with kappa(x) = (x, y, theta). Collision detection as in Sections 5.3 and 14.3.1.
 ///
-/// FCL (0.7) does the work behind this header (src/collision/world2d.cpp); no FCL type leaks.
+/// FCL (0.7) is the broad phase behind this header (src/collision/world2d.cpp); the narrow phase
+/// is planar closed forms for every pair of convex pieces (see clearance). No FCL type leaks.
 ///
 /// How the plane is mapped onto FCL: every 2-D shape becomes a 3-D solid symmetric about z = 0 that
 /// contains the shape in its z = 0 slice: a circle becomes a sphere centred at z = 0, a box an FCL
@@ -15,7 +16,10 @@
 /// up to FCL's numerical tolerance. A non-convex polygon is stored as its convex pieces (see
 /// Polygon); the pieces of one obstacle overlap only on shared edges.
 ///
-/// Broad phase: FCL's DynamicAABBTreeCollisionManager over all obstacle pieces.
+/// Broad phase: `collides` scans the pieces' axis-aligned bounding boxes (stored one array per
+/// side, 64 at a time) in worlds of up to 1024 pieces, and descends FCL's
+/// DynamicAABBTreeCollisionManager in larger ones; `clearance` always uses the tree. The narrow
+/// phase is planar: disc-disc, disc-polygon and polygon-polygon (separating axes) in closed form.
 
 #include <Eigen/Core>
 #include <cstddef>
@@ -72,8 +76,8 @@ private:
 /// only reads the tree and the shared obstacle geometry). Adding obstacles must not overlap any
 /// other call on the same world.
 ///
-/// Allocation: this layer allocates nothing per query; FCL's narrow phase itself may (GJK/EPA
-/// work space, the vertex marks of FCL 0.7's Convex support function).
+/// Allocation: queries allocate nothing (tests/cpp/test_allocation.cpp counts the heap
+/// allocations of collides, clearance and segment checks: zero).
 class World2D {
 public:
   World2D();
@@ -103,15 +107,16 @@ public:
   std::size_t add(const Shape2D& shape);
 
   /// True when the footprint placed at pose = (x, y, theta) overlaps an obstacle (exact touching is
-  /// decided either way within FCL's numerical tolerance). Throws kinoplan::invalid_argument unless
+  /// decided either way up to rounding). Throws kinoplan::invalid_argument unless
   /// the pose is finite.
   bool collides(const Footprint& footprint, const Eigen::Vector3d& pose) const;
 
   /// Distance from the footprint at pose = (x, y, theta) to the nearest obstacle: positive when
   /// free, exactly 0 when in contact or overlapping (no penetration depth is reported), +infinity
-  /// in an empty world. Pairs with a polygon or two boxes go through FCL's GJK (libccd), asked for
-  /// a tolerance of 1e-10: the tests find errors below 1e-8 against exact planar distances; circle
-  /// pairs and circle-box pairs use FCL's closed forms. Throws unless the pose is finite.
+  /// in an empty world. Every pair of convex pieces (disc or convex polygon; a box is a polygon)
+  /// has a planar closed form, exact up to rounding (FCL serves only as the broad phase): the tests
+  /// compare with hand-computed and independent brute-force planar distances at 1e-12 and measure
+  /// errors of about 4e-15 at coordinates up to 20. Throws unless the pose is finite.
   double clearance(const Footprint& footprint, const Eigen::Vector3d& pose) const;
 
 private:
