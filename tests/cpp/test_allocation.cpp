@@ -95,3 +95,22 @@ TEST_CASE("the catalog's run-time-sized models propagate without allocating", "[
   CHECK(allocations_of([&] { xc = advance(rk4, car, xc, Eigen::Vector2d(-1.0, 0.6), 1.0, 0.01); }) == 0);
   CHECK(std::isfinite(xt.sum() + xb.sum() + xa.sum() + xc.sum()));
 }
+
+TEST_CASE("planar collision queries and segment checks allocate nothing", "[allocation]") {
+  collision::World2D world;
+  world.add_circle(Eigen::Vector2d(3.0, 0.5), 0.7);
+  world.add_box(Eigen::Vector2d(-2.0, 1.0), Eigen::Vector2d(1.0, 3.0), 0.4);
+  world.add_polygon({{5, 5}, {7, 5}, {7, 7}, {6, 6}, {5, 7}});  // non-convex: two pieces
+  const collision::PlanarValidityChecker<systems::SimpleCar> checker(
+      world, collision::Footprint::box(Eigen::Vector2d(1.5, 0.8)), systems::SimpleCar(), 0.01);
+  const Eigen::Vector3d a(0.0, 0.0, 0.0), b(1.0, 4.0, 1.0), c(6.0, 3.0, -2.0);
+  double sink = 0.0;
+  const long count = allocations_of([&] {
+    for (int i = 0; i < 20; ++i) {
+      sink += world.clearance(checker.footprint(), a) + world.clearance(checker.footprint(), c);
+      sink += checker.is_valid(b) + checker.segment_valid(a, b) + checker.segment_valid(b, c);
+    }
+  });
+  CHECK(count == 0);
+  CHECK(std::isfinite(sink));
+}

@@ -185,7 +185,7 @@ TEST_CASE("Trailer bodies follow the trailer car without side slip", "[robot2d]"
       CHECK(std::abs(cross(e(x(2 + i)), velocity)) <= 1e-5);
       // And at the speed (13.19) implies: s prod cos of the hitch angles, signed along e(theta_i).
       cosines *= std::cos(x(1 + i) - x(2 + i));
-      CHECK(velocity.dot(e(x(2 + i))) == Approx(s * cosines).margin(1e-5));
+      CHECK(velocity.dot(e(x(2 + i))) == Approx(s * cosines).epsilon(0.0).margin(1e-5));
       largest_hitch = std::max(largest_hitch, std::abs(kinoplan::wrap_angle(x(1 + i) - x(2 + i))));
       if (velocity.norm() > 0.1) ++moving;
     }
@@ -231,7 +231,7 @@ TEST_CASE("Arm link frames match PlanarArm and TwoLinkArm kinematics", "[robot2d
       const V2 expected = arm.center_of_mass(q, i);
       CHECK((com - expected).norm() <= 1e-12);
       // phi_i = theta_1 + ... + theta_i.
-      CHECK(poses[i](2) == Approx(q.head(i + 1).sum()).margin(1e-14));  // sums of |q| <= 16: rounding ~1e-15
+      CHECK(poses[i](2) == Approx(q.head(i + 1).sum()).epsilon(0.0).margin(1e-14));  // sums of |q| <= 16: rounding ~1e-15
       const V2 moved_com = place(moved_poses[i], V2(p.com_distances[static_cast<std::size_t>(i)], 0.0));
       const Eigen::Matrix2d rotation = Eigen::Rotation2Dd(base_angle).toRotationMatrix();
       CHECK((moved_com - (base + rotation * expected)).norm() <= 1e-12);
@@ -263,7 +263,7 @@ TEST_CASE("Arm link frames match PlanarArm and TwoLinkArm kinematics", "[robot2d
     two_robot.poses(two.configuration(x), poses);
     const V2 c1 = place(poses[0], V2(tp.l1, 0.0));
     const V2 c2 = place(poses[1], V2(tp.l2, 0.0));
-    CHECK(tp.gravity * (tp.m1 * c1.y() + tp.m2 * c2.y()) == Approx(two.potential_energy(x)).margin(1e-12));
+    CHECK(tp.gravity * (tp.m1 * c1.y() + tp.m2 * c2.y()) == Approx(two.potential_energy(x)).epsilon(0.0).margin(1e-12));
     // Joint 2 at d1 e(theta1), and link 2's angle theta1 + theta2.
     CHECK((poses[1].head<2>() - tp.d1 * e(x(0))).norm() <= 1e-12);
     CHECK(std::cos(poses[1](2) - (x(0) + x(1))) == Approx(1.0).epsilon(1e-14));
@@ -340,7 +340,7 @@ TEST_CASE("Trailer bodies and arm links collide with hand-placed obstacles", "[r
     world.add_circle(V2(0.5, -2.0), 0.15);  // 0.2 from the trailer's side: clearance 0.05
     const PlanarValidityChecker<kinoplan::systems::TrailerCar> checker(world, train, car, 0.01);
     CHECK(checker.is_valid(x));
-    CHECK(checker.clearance(x) == Approx(0.05).margin(1e-8));
+    CHECK(checker.clearance(x) == Approx(0.05).epsilon(0.0).margin(1e-8));
     Pose2DList poses;
     checker.poses(x, poses);
     CHECK((poses[1] - V3(0.0, -2.0, kinoplan::pi / 2)).norm() <= 1e-15);
@@ -354,7 +354,7 @@ TEST_CASE("Trailer bodies and arm links collide with hand-placed obstacles", "[r
     // The car alone (the old rigid checker) sees nothing: the car is 1.75 - 0.15 away.
     const PlanarValidityChecker<kinoplan::systems::TrailerCar> car_only(world, Footprint::box(V2(1.0, 0.5)), car, 0.01);
     CHECK(car_only.is_valid(x));
-    CHECK(car_only.clearance(x) == Approx(2.0 - 0.25 - 0.15).margin(1e-8));  // the disc is above the box
+    CHECK(car_only.clearance(x) == Approx(2.0 - 0.25 - 0.15).epsilon(0.0).margin(1e-8));  // the disc is above the box
   }
 
   // A translating box 1 x 0.5 on a double integrator in the plane, x = (x, y, x', y'): never
@@ -368,7 +368,7 @@ TEST_CASE("Trailer bodies and arm links collide with hand-placed obstacles", "[r
     Eigen::VectorXd state(4);
     state << 2.0, 1.0, 5.0, -3.0;
     CHECK(checker.is_valid(state));
-    CHECK(checker.clearance(state) == Approx(0.1).margin(1e-8));
+    CHECK(checker.clearance(state) == Approx(0.1).epsilon(0.0).margin(1e-8));
     state(0) = 2.15;  // the side at x = 2.65 passes the disc's left edge at 2.6
     CHECK_FALSE(checker.is_valid(state));
     CHECK(checker.pose(state) == V3(2.15, 1.0, 0.0));
@@ -386,7 +386,7 @@ TEST_CASE("Trailer bodies and arm links collide with hand-placed obstacles", "[r
     world.add_circle(V2(0.5, 1.2), 0.1);  // 0.15 above link 2's centre line - 0.05: clearance 0.05
     const PlanarValidityChecker<kinoplan::systems::TwoLinkArm> checker(world, arm, two, 0.01);
     CHECK(checker.is_valid(bent));
-    CHECK(checker.clearance(bent) == Approx(0.05).margin(1e-8));
+    CHECK(checker.clearance(bent) == Approx(0.05).epsilon(0.0).margin(1e-8));
   }
   {
     World2D world;
@@ -395,7 +395,7 @@ TEST_CASE("Trailer bodies and arm links collide with hand-placed obstacles", "[r
     CHECK_FALSE(checker.is_valid(bent));
     // Stretched along x instead: link 2 spans x in [1, 2], y in [-0.05, 0.05]; the disc is far.
     CHECK(checker.is_valid(Eigen::Vector4d(0.0, 0.0, 0.0, 0.0)));
-    CHECK(checker.clearance(Eigen::Vector4d(0.0, 0.0, 0.0, 0.0)) == Approx(1.12 - 0.05 - 0.1).margin(1e-8));
+    CHECK(checker.clearance(Eigen::Vector4d(0.0, 0.0, 0.0, 0.0)) == Approx(1.12 - 0.05 - 0.1).epsilon(0.0).margin(1e-8));
   }
   {
     World2D world;
@@ -499,7 +499,7 @@ TEST_CASE("Default robots take their sizes from the system parameters", "[robot2
   World2D world;
   world.add_circle(V2(3.1, 0.0), 0.05);  // 0.05 ahead of the bumper
   world.add_circle(V2(-0.1, 0.0), 0.05);  // 0.05 behind the rear axle, where the box starts
-  CHECK(world.clearance(car.body(0), V3::Zero()) == Approx(0.05).margin(1e-8));
+  CHECK(world.clearance(car.body(0), V3::Zero()) == Approx(0.05).epsilon(0.0).margin(1e-8));
   kinoplan::systems::DifferentialDriveParameters dp;
   dp.axle_length = 0.5;
   const Robot2D drive = default_robot(kinoplan::systems::DifferentialDrive(dp));

@@ -91,7 +91,8 @@ TEST_CASE("Clearance of a circle footprint next to a circle obstacle is the anal
     const double distance = (x.head<2>() - center).norm() - 0.8;
     if (distance > 0.0) {
       ++free;
-      CHECK(checker.clearance(x) == Approx(distance).margin(1e-12));
+      // epsilon(0): Approx's default relative epsilon (~1.2e-5) would otherwise widen the margin.
+      CHECK(checker.clearance(x) == Approx(distance).epsilon(0.0).margin(1e-12));
       CHECK(checker.is_valid(x));
     } else {
       CHECK(checker.clearance(x) == 0.0);
@@ -102,45 +103,134 @@ TEST_CASE("Clearance of a circle footprint next to a circle obstacle is the anal
 }
 
 TEST_CASE("Segment validity agrees with dense sampling of the pose segment", "[validity]") {
-  std::mt19937 rng(2026);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  World2D world;
-  for (int i = 0; i < 25; ++i) world.add_circle(V2(10 * unit(rng), 10 * unit(rng)), 0.05 + 0.3 * unit(rng));
-  for (int i = 0; i < 15; ++i)
-    world.add_box(V2(10 * unit(rng), 10 * unit(rng)), V2(0.02 + 0.5 * unit(rng), 0.02 + 0.5 * unit(rng)),
-                  6.0 * unit(rng));
-  const Footprint robot = Footprint::box(V2(0.3, 0.15));
-  const double tolerance = 0.01;
-  const PlanarValidityChecker<Unicycle> checker(world, robot, Unicycle(), tolerance);
-
-  // 2^14 + 1 samples at s = k / 2^14: they include every bisection midpoint the checker can
-  // form here (motion <= 3 + 0.17 * pi, so at most 10 levels above the tolerance), so a reported
-  // collision must show up in the sampling too (no false alarms), and a reported valid segment must
-  // have no collision among 16385 samples (the certificate).
-  constexpr int samples = 1 << 14;
-  int valid = 0, invalid = 0;
-  for (int trial = 0; trial < 300; ++trial) {
-    V3 a(10 * unit(rng), 10 * unit(rng), kinoplan::wrap_angle(7 * unit(rng)));
-    if (!checker.is_valid(a)) continue;
-    const double length = 3.0 * unit(rng), heading = 7.0 * unit(rng);
-    V3 b(a(0) + length * std::cos(heading), a(1) + length * std::sin(heading),
-         kinoplan::wrap_angle(a(2) + (2 * unit(rng) - 1) * kinoplan::pi));
-    if (!checker.is_valid(b)) continue;
-    bool dense_collides = false;
-    for (int k = 0; k <= samples && !dense_collides; ++k)
-      dense_collides = world.collides(robot, pose_on_segment(a, b, static_cast<double>(k) / samples));
-    const bool reported = checker.segment_valid(a, b);
-    if (reported) {
-      ++valid;
-      CHECK_FALSE(dense_collides);
-    } else {
-      ++invalid;
-      CHECK(dense_collides);
+  // The guarantee of validity.hpp, tested as stated. (1) A segment reported invalid has a colliding
+  // checked configuration (no false alarms). (2) A segment reported valid has no configuration with
+  // a robot point deeper than d = tolerance / 2 inside the obstacles. (2) is tested against the
+  // world eroded by d obstacle by obstacle: a disc of radius r - d, a box of size minus 2d, a
+  // triangle scaled about its incentre by (rho - d) / rho (rho = inradius: moving the three edges
+  // inward by d is that homothety). A robot point inside an eroded obstacle is deeper than d in that
+  // obstacle, hence in the union, so no sample of a valid segment may touch the eroded world. The
+  // world itself may be grazed: a contact over less than `tolerance` of motion can fall inside an
+  // accepted piece. (3) For the disc robot of radius r the class doc's own argument gives more: in
+  // an accepted piece the centre stays within d of a collision-free end, so the disc of radius
+  // r - d about it is free at every sample of a valid segment.
+  const double tolerance = 0.01, d = tolerance / 2;
+  // s = k / 2^12 holds every bisection midpoint: a piece [j 2^-l, (j + 1) 2^-l] is split only when
+  // M 2^-l > tolerance, so midpoints have denominators 2^(l+1) < 2 M / tolerance, required below
+  // to be < 2^12.
+  constexpr int samples = 1 << 12;
+  const double disc_radius = 0.12;
+  const std::vector<V2> ell = {V2(-0.15, -0.1), V2(0.15, -0.1), V2(0.15, 0.0),
+                               V2(0.0, 0.0),    V2(0.0, 0.12),  V2(-0.15, 0.12)};
+  const std::vector<Footprint> robots = {Footprint::box(V2(0.3, 0.15)), Footprint::circle(disc_radius),
+                                         Footprint::polygon(ell), Footprint::box(V2(0.2, 0.003))};
+  const Footprint shrunk_disc = Footprint::circle(disc_radius - d);
+  auto cross = [](const V2& u, const V2& v) { return u.x() * v.y() - u.y() * v.x(); };
+  int total_valid = 0, total_invalid = 0, grazed = 0;
+  for (const unsigned seed : {2026u, 7u, 31337u, 4242u}) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    World2D world, eroded;
+    for (int i = 0; i < 25; ++i) {
+      const V2 c(10 * unit(rng), 10 * unit(rng));
+      const double r = 0.05 + 0.3 * unit(rng);
+      world.add_circle(c, r);
+      eroded.add_circle(c, r - d);
     }
+    for (int i = 0; i < 15; ++i) {
+      const V2 c(10 * unit(rng), 10 * unit(rng)), size(0.02 + 0.5 * unit(rng), 0.02 + 0.5 * unit(rng));
+      const double angle = 6.0 * unit(rng);
+      world.add_box(c, size, angle);
+      eroded.add_box(c, size - V2::Constant(2 * d), angle);
+    }
+    for (int i = 0; i < 10; ++i) {
+      const V2 c(10 * unit(rng), 10 * unit(rng));
+      std::vector<V2> t;
+      for (int k = 0; k < 3; ++k) {
+        const double a = 2 * kinoplan::pi * (k + 0.6 * unit(rng)) / 3, r = 0.1 + 0.4 * unit(rng);
+        t.push_back(c + r * V2(std::cos(a), std::sin(a)));
+      }
+      // Side lengths opposite each vertex; incentre = their weighted mean, rho = 2 area / perimeter.
+      const double l0 = (t[1] - t[2]).norm(), l1 = (t[2] - t[0]).norm(), l2 = (t[0] - t[1]).norm();
+      const double rho = std::abs(cross(t[1] - t[0], t[2] - t[0])) / (l0 + l1 + l2);
+      if (rho < 2 * d) continue;
+      const V2 incentre = (l0 * t[0] + l1 * t[1] + l2 * t[2]) / (l0 + l1 + l2);
+      std::vector<V2> e;
+      for (const V2& v : t) e.push_back(incentre + (rho - d) / rho * (v - incentre));
+      world.add_polygon(t);
+      eroded.add_polygon(e);
+    }
+    // Thin walls, 0.5 to 3 tolerances wide, where the guarantee is sharp: a wall wider than
+    // `tolerance` has points deeper than d (its eroded core, width w - 2d) and crossing it must be
+    // reported; a narrower one has none (nothing to erode) and may be crossed inside an accepted
+    // piece. Random segments of bulky robots almost never graze anything within one accepted
+    // piece; a thin plate crossing these walls broadside-on does, and makes the depth check bite
+    // (measured: the same test with the checker built at 3 x tolerance fails on 3 segments).
+    struct Wall {
+      V2 center, size;
+      double angle;
+    };
+    std::vector<Wall> walls;
+    for (int i = 0; i < 30; ++i) {
+      const V2 c(10 * unit(rng), 10 * unit(rng)), size((0.5 + 2.5 * unit(rng)) * tolerance, 0.5 + 1.5 * unit(rng));
+      const double angle = 6.0 * unit(rng);
+      world.add_box(c, size, angle);
+      if (size.x() > 2 * d) eroded.add_box(c, size - V2::Constant(2 * d), angle);
+      walls.push_back({c, size, angle});
+    }
+
+    int valid = 0, invalid = 0;
+    for (int trial = 0; trial < 240; ++trial) {
+      const std::size_t which = static_cast<std::size_t>(trial) % robots.size();
+      const Footprint& robot = robots[which];
+      const PlanarValidityChecker<Unicycle> checker(world, robot, Unicycle(), tolerance);
+      V3 a, b;
+      if (which != 3) {  // anywhere, any heading, any turn
+        a = V3(10 * unit(rng), 10 * unit(rng), kinoplan::wrap_angle(7 * unit(rng)));
+        const double length = 3.0 * unit(rng), heading = 7.0 * unit(rng);
+        b = V3(a(0) + length * std::cos(heading), a(1) + length * std::sin(heading),
+               kinoplan::wrap_angle(a(2) + (2 * unit(rng) - 1) * kinoplan::pi));
+      } else {  // the plate across a thin wall, broadside-on and turning little: the hard case
+        const Wall& w = walls[static_cast<std::size_t>(unit(rng) * static_cast<double>(walls.size()))];
+        const V2 normal(std::cos(w.angle), std::sin(w.angle)), along(-normal.y(), normal.x());
+        const V2 mid = w.center + (unit(rng) - 0.5) * 0.8 * w.size.y() * along;
+        const V2 p0 = mid - (0.05 + 0.5 * unit(rng)) * normal, p1 = mid + (0.05 + 0.5 * unit(rng)) * normal;
+        const double theta = w.angle + kinoplan::pi / 2 + 0.2 * (unit(rng) - 0.5);
+        a = V3(p0.x(), p0.y(), kinoplan::wrap_angle(theta));
+        b = V3(p1.x(), p1.y(), kinoplan::wrap_angle(theta + 0.1 * (unit(rng) - 0.5)));
+      }
+      if (!checker.is_valid(a) || !checker.is_valid(b)) continue;
+      const double motion = (b.head<2>() - a.head<2>()).norm() +
+                            robot.bounding_radius() * std::abs(kinoplan::wrap_angle(b(2) - a(2)));
+      REQUIRE(2 * motion / tolerance < samples);
+      bool dense = false, deep = false, disc_overlap = false;
+      for (int k = 0; k <= samples; ++k) {
+        const V3 pose = pose_on_segment(a, b, static_cast<double>(k) / samples);
+        if (!world.collides(robot, pose)) continue;  // the eroded obstacles lie inside the world's
+        dense = true;
+        deep = deep || eroded.collides(robot, pose);
+        if (which == 1) disc_overlap = disc_overlap || world.collides(shrunk_disc, pose);
+      }
+      INFO("seed " << seed << " trial " << trial << " robot " << which);
+      if (checker.segment_valid(a, b)) {
+        ++valid;
+        grazed += dense;
+        CHECK_FALSE(deep);
+        CHECK_FALSE(disc_overlap);
+      } else {
+        ++invalid;
+        CHECK(dense);
+      }
+    }
+    // Both outcomes occur for every seed, so neither branch above is vacuous.
+    INFO("seed " << seed << ": valid " << valid << ", invalid " << invalid);
+    CHECK(valid > 20);
+    CHECK(invalid > 10);
+    total_valid += valid;
+    total_invalid += invalid;
   }
-  // Both outcomes occur, so neither branch above is vacuous.
-  CHECK(valid > 30);
-  CHECK(invalid > 10);
+  INFO("valid " << total_valid << ", invalid " << total_invalid << ", valid but grazing " << grazed);
+  CHECK(total_valid > 100);
 }
 
 TEST_CASE("trajectory_valid finds the contact time of a straight drive into a wall", "[validity]") {

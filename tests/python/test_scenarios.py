@@ -127,6 +127,27 @@ def test_world3d_sphere_clearance_and_mesh_from_arrays():
     assert world.obstacles[1]["type"] == "mesh"
 
 
+def test_world3d_mesh_from_an_obj_file_matches_the_box(tmp_path):
+    # The cube [1, 2]^3 as an OBJ file, and the same cube as a box: the same clearance from a sphere.
+    obj = tmp_path / "cube.obj"
+    corners = [(x, y, z) for x in (1, 2) for y in (1, 2) for z in (1, 2)]
+    faces = [(1, 2, 4, 3), (5, 7, 8, 6), (1, 5, 6, 2), (3, 4, 8, 7), (1, 3, 7, 5), (2, 6, 8, 4)]
+    obj.write_text("".join(f"v {x} {y} {z}\n" for x, y, z in corners) + "".join(f"f {a} {b} {c} {d}\n" for a, b, c, d in faces))
+    mesh_world, box_world = kp.World3D(), kp.World3D()
+    mesh_world.add_mesh(obj)
+    box_world.add_box([1.5, 1.5, 1.5], [1, 1, 1])
+    body = kp.systems.RigidBody3D(mass=1.0, inertia=[1.0, 1.0, 1.0])
+    x = np.zeros(13)
+    x[6] = 1.0
+    for p in ([-1.0, 1.5, 1.5], [4.0, 4.0, 0.0], [1.5, 1.5, 3.2]):
+        x[:3] = p
+        d_mesh = kp.ValidityChecker(mesh_world, body, kp.Robot.sphere(0.2)).clearance(x)
+        d_box = kp.ValidityChecker(box_world, body, kp.Robot.sphere(0.2)).clearance(x)
+        assert d_mesh == pytest.approx(d_box, abs=1e-9)
+    with pytest.raises(ValueError, match="missing.obj"):
+        kp.World3D().add_mesh(tmp_path / "missing.obj")
+
+
 def test_robot_bodies_follow_the_trailer_kinematics():
     car = kp.systems.TrailerCar(hitch_lengths=[2.0, 1.5])
     robot = kp.Robot.default(car)

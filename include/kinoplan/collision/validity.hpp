@@ -88,7 +88,8 @@ concept ConfigurationSystem = requires(const S& sys, const typename S::State& x)
 ///   (e.g. a wall of width <= tolerance), or obstacles grazed to a depth <= tolerance / 2, and
 ///   only inside a piece whose two checked, collision-free ends are at most `tolerance` of
 ///   motion bound apart.
-/// - The clearances are those of World2D::clearance (FCL; errors below 1e-8 in its tests). If they
+/// - The clearances are those of World2D::clearance (planar closed forms, exact up to rounding:
+///   errors of about 4e-15 in its tests). If they
 ///   overestimate the true distance by at most delta, a certified piece can penetrate by less than
 ///   delta (2 depth <= M - c_a - c_b + 2 delta).
 /// - Bounds and phase constraints are checked at the states given (both ends of a segment, every
@@ -101,8 +102,8 @@ concept ConfigurationSystem = requires(const S& sys, const typename S::State& x)
 /// obstacles), a few per body when clearance is large. The bisection itself does not allocate (its
 /// stack is a fixed std::array: depth at most log2(M_i / tolerance) + 2, and M_i / tolerance >
 /// 2^60 is refused with kinoplan::invalid_argument), nor do the poses (fixed-capacity lists);
-/// World2D's queries may allocate inside FCL's narrow phase, and states or configurations of
-/// dynamic size are copied on the heap.
+/// World2D's queries do not allocate either (tests/cpp/test_allocation.cpp); states or
+/// configurations of dynamic size are copied on the heap.
 ///
 /// Phase constraints are std::function: they are called once per state check, not in the inner
 /// loop of the bisection, so the indirect call is acceptable in this slice.
