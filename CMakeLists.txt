@@ -38,6 +38,8 @@ target_compile_features(kinoplan PUBLIC cxx_std_20)
 target_include_directories(kinoplan PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# Internal headers of the compiled part (src/collision/fcl_solids.hpp).
+target_include_directories(kinoplan PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # Consumers of the installed library use the Eigen alignment it was built with (see
 # cmake/KinoplanProjectFlags.cmake): otherwise a Scenario built by the library and read by a
 # consumer compiled for another instruction set would have another layout.

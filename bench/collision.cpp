@@ -33,6 +33,7 @@
 #include <variant>
 #include <vector>
 
+#include "collision/fcl_solids.hpp"
 #include <kinoplan/collision/validity.hpp>
 #include <kinoplan/collision/world.hpp>
 #include <kinoplan/systems/wheeled.hpp>
@@ -89,40 +90,15 @@ std::vector<Shape2D> random_world(std::uint64_t seed) {
   return out;
 }
 
-// ---- the same solids in FCL, built as src/collision/world2d.cpp does (world.hpp explains why) --
-fcl::Transform3d planar(const V2& p, double angle) {
-  fcl::Transform3d t = fcl::Transform3d::Identity();
-  t.linear() = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  t.translation() = Eigen::Vector3d(p.x(), p.y(), 0.0);
-  return t;
-}
+// ---- the same solids in FCL, from src/collision/fcl_solids.hpp (world.hpp explains the mapping) --
+using kinoplan::collision::fcl_solids::planar_transform;
+
+fcl::Transform3d planar(const V2& p, double angle) { return planar_transform(p, angle); }
 
 std::vector<std::unique_ptr<fcl::CollisionObjectd>> fcl_objects(const Shape2D& shape) {
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> out;
-  if (const auto* c = std::get_if<Circle>(&shape)) {
-    out.push_back(std::make_unique<fcl::CollisionObjectd>(std::make_shared<fcl::Sphered>(c->radius()),
-                                                          planar(c->center(), 0.0)));
-  } else if (const auto* b = std::get_if<OrientedBox>(&shape)) {
-    out.push_back(std::make_unique<fcl::CollisionObjectd>(
-        std::make_shared<fcl::Boxd>(b->size().x(), b->size().y(), 2.0), planar(b->center(), b->angle())));
-  } else {
-    for (const auto& piece : std::get<Polygon>(shape).convex_pieces()) {  // prism over z in [-1, 1]
-      const int n = static_cast<int>(piece.size());
-      V2 mean = V2::Zero();
-      for (const V2& p : piece) mean += p / n;
-      auto vertices = std::make_shared<std::vector<fcl::Vector3d>>();
-      for (const double z : {-1.0, 1.0})
-        for (const V2& p : piece) vertices->emplace_back(p.x() - mean.x(), p.y() - mean.y(), z);
-      auto faces = std::make_shared<std::vector<int>>();
-      faces->push_back(n);
-      for (int i = n - 1; i >= 0; --i) faces->push_back(i);
-      faces->push_back(n);
-      for (int i = 0; i < n; ++i) faces->push_back(n + i);
-      for (int i = 0; i < n; ++i) faces->insert(faces->end(), {4, i, (i + 1) % n, n + (i + 1) % n, n + i});
-      out.push_back(std::make_unique<fcl::CollisionObjectd>(
-          std::make_shared<fcl::Convexd>(vertices, n + 2, faces), planar(mean, 0.0)));
-    }
-  }
+  for (const auto& solid : kinoplan::collision::fcl_solids::solids(shape))
+    out.push_back(std::make_unique<fcl::CollisionObjectd>(solid.geometry, solid.local));
   return out;
 }
 

@@ -21,6 +21,7 @@
 #include <variant>
 #include <vector>
 
+#include "collision/fcl_solids.hpp"
 #include "kinoplan/collision/shapes.hpp"
 #include "kinoplan/collision/world.hpp"
 #include "kinoplan/core/errors.hpp"
@@ -429,36 +430,16 @@ namespace {
 
 // ---- FCL's answer on the same solids (world.hpp: a disc is a sphere, a box an FCL box of height
 // 2, a convex piece a prism over z in [-1, 1]) ---------------------------------------------------
-fcl::Transform3d planar_tf(const V2& p, double angle) {
-  fcl::Transform3d t = fcl::Transform3d::Identity();
-  t.linear() = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  t.translation() = Eigen::Vector3d(p.x(), p.y(), 0.0);
-  return t;
-}
+using kinoplan::collision::fcl_solids::planar_transform;
+fcl::Transform3d planar_tf(const V2& p, double angle) { return planar_transform(p, angle); }
 
 using FclSolids = std::vector<std::pair<std::shared_ptr<fcl::CollisionGeometryd>, fcl::Transform3d>>;
 
+// The solids World2D registers in FCL's tree (src/collision/fcl_solids.hpp); only the narrow phase
+// differs: FCL's GJK here, World2D's planar closed forms there.
 FclSolids fcl_solids(const kinoplan::collision::Shape2D& shape) {
   FclSolids out;
-  if (const auto* c = std::get_if<Circle>(&shape)) {
-    out.emplace_back(std::make_shared<fcl::Sphered>(c->radius()), planar_tf(c->center(), 0));
-  } else if (const auto* b = std::get_if<OrientedBox>(&shape)) {
-    out.emplace_back(std::make_shared<fcl::Boxd>(b->size().x(), b->size().y(), 2.0), planar_tf(b->center(), b->angle()));
-  } else {
-    for (const auto& piece : std::get<Polygon>(shape).convex_pieces()) {
-      const int n = static_cast<int>(piece.size());
-      auto vertices = std::make_shared<std::vector<fcl::Vector3d>>();
-      for (const double z : {-1.0, 1.0})
-        for (const V2& p : piece) vertices->emplace_back(p.x(), p.y(), z);
-      auto faces = std::make_shared<std::vector<int>>();
-      faces->push_back(n);
-      for (int i = n - 1; i >= 0; --i) faces->push_back(i);
-      faces->push_back(n);
-      for (int i = 0; i < n; ++i) faces->push_back(n + i);
-      for (int i = 0; i < n; ++i) faces->insert(faces->end(), {4, i, (i + 1) % n, n + (i + 1) % n, n + i});
-      out.emplace_back(std::make_shared<fcl::Convexd>(vertices, n + 2, faces), fcl::Transform3d::Identity());
-    }
-  }
+  for (const auto& solid : kinoplan::collision::fcl_solids::solids(shape)) out.emplace_back(solid.geometry, solid.local);
   return out;
 }
 
