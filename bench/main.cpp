@@ -88,6 +88,7 @@ suites:
   integrate     RK4 propagation throughput vs OMPL control::ODEBasicSolver (the model catalog)
   curves        Dubins / Reeds-Shepp queries vs OMPL's state spaces; Balkcom-Mason (ours only)
   collision     car state checks in a 100-obstacle world vs plain FCL and OMPL's validity path
+  nn            nearest-neighbour build and queries (SE(2), 6-D) vs OMPL's GNAT and a linear scan
 
 options:
   --repeats N   timed repeats per measurement; the median is reported (default 7)
@@ -160,6 +161,8 @@ int main(int argc, char** argv) {
     rows = run_curves_suite(options);
   } else if (suite == "collision") {
     rows = run_collision_suite(options);
+  } else if (suite == "nn") {
+    rows = run_nn_suite(options);
   } else {
     usage_error("unknown suite '" + suite + "'");
   }

@@ -33,6 +33,15 @@ target_link_libraries(kinoplan_world_tests PRIVATE fcl)
 target_include_directories(kinoplan_world_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 catch_discover_tests(kinoplan_world_tests)
 
+# Nearest-neighbour search against brute force (a program of its own: it counts allocations by
+# replacing the global operator new, except under the sanitizers, which own the allocator).
+add_executable(kinoplan_nn_tests test_nn.cpp)
+target_link_libraries(kinoplan_nn_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_project_flags)
+if(NOT KINOPLAN_SANITIZE)
+  target_compile_definitions(kinoplan_nn_tests PRIVATE KINOPLAN_NN_COUNT_ALLOCATIONS)
+endif()
+catch_discover_tests(kinoplan_nn_tests)
+
 # Scenario files and the built-in scenario library.
 add_executable(kinoplan_scenario_tests test_scenario.cpp)
 target_link_libraries(kinoplan_scenario_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_project_flags)
