@@ -175,16 +175,7 @@ double rate(std::size_t count, int repeats, std::vector<char>& answers, Check ch
 
 Comparison row(const std::string& problem, const std::string& metric, const std::string& baseline, double ours,
                double theirs, int repeats, double disagreements) {
-  Comparison c;
-  c.suite = "collision";
-  c.problem = problem;
-  c.metric = metric;
-  c.baseline = baseline;
-  c.ours = ours;
-  c.theirs = theirs;
-  c.repeats = repeats;
-  c.agreement = disagreements;
-  return c;
+  return Comparison{"collision", problem, metric, baseline, ours, theirs, repeats, disagreements};
 }
 
 std::string pose_text(const Pose& q) {

@@ -86,16 +86,7 @@ double largest_difference(const std::vector<double>& a, const std::vector<double
 
 Comparison row(const std::string& problem, const std::string& baseline, double ours, double theirs, int repeats,
                double agreement) {
-  Comparison c;
-  c.suite = "curves";
-  c.problem = problem;
-  c.metric = "queries/s";
-  c.baseline = baseline;
-  c.ours = ours;
-  c.theirs = theirs;
-  c.repeats = repeats;
-  c.agreement = agreement;
-  return c;
+  return Comparison{"curves", problem, "queries/s", baseline, ours, theirs, repeats, agreement};
 }
 
 /// Distance and shortest-path rows of one car family against an OMPL state space of the same

@@ -33,16 +33,7 @@ namespace {
 
 Comparison nn_row(const std::string& problem, const std::string& metric, const std::string& baseline, double ours,
                   double theirs, int repeats, double agreement) {
-  Comparison c;
-  c.suite = "nn";
-  c.problem = problem;
-  c.metric = metric;
-  c.baseline = baseline;
-  c.ours = ours;
-  c.theirs = theirs;
-  c.repeats = repeats;
-  c.agreement = agreement;
-  return c;
+  return Comparison{"nn", problem, metric, baseline, ours, theirs, repeats, agreement};
 }
 
 /// Uniform states of `topology`: reals in [-extent, extent], angles in (-pi, pi].
