@@ -253,6 +253,101 @@ double get_or(const std::optional<Field>& f, double fallback, bool allow_infinit
   return f ? f->number(allow_infinite) : fallback;
 }
 
+/// The parameters of a system's parameter struct P, named as in the Python constructors: one
+/// table per system serves reading (defaults from P{}) and writing.
+template <class P>
+struct ParameterTable {
+  struct Number {
+    const char* name;
+    double P::*member;
+    bool infinite_allowed = false;
+  };
+  struct List {
+    const char* name;
+    std::vector<double> P::*member;
+    bool required = false;
+  };
+  std::vector<Number> numbers;
+  std::vector<List> lists;
+  std::vector<const char*> others;  // read and written by the caller (strings, matrices, ...)
+
+  /// The object's keys must be among the table's (unknown parameters are errors).
+  void check_keys(const Field& p) const {
+    if (!p.is_object()) p.fail("must be an object, got " + describe_type(p.raw()));
+    for (const auto& item : p.raw().items()) {
+      bool known = false;
+      for (const auto& n : numbers) known = known || item.key() == n.name;
+      for (const auto& l : lists) known = known || item.key() == l.name;
+      for (const char* o : others) known = known || item.key() == o;
+      if (!known) {
+        std::string list;
+        for (const auto& n : numbers) list += (list.empty() ? "" : ", ") + std::string(n.name);
+        for (const auto& l : lists) list += (list.empty() ? "" : ", ") + std::string(l.name);
+        for (const char* o : others) list += (list.empty() ? "" : ", ") + std::string(o);
+        p.find(item.key().c_str())->fail("unknown field (expected one of: " + list + ")");
+      }
+    }
+  }
+
+  P read(const Field& p) const {
+    check_keys(p);
+    P q;
+    for (const auto& n : numbers) q.*n.member = get_or(p.find(n.name), q.*n.member, n.infinite_allowed);
+    for (const auto& l : lists)
+      if (l.required || p.has(l.name)) q.*l.member = p.at(l.name).numbers();
+    return q;
+  }
+
+  void write(json& out, const P& q) const {
+    for (const auto& n : numbers) out[n.name] = number_json(q.*n.member);
+    for (const auto& l : lists) out[l.name] = numbers_json(q.*l.member);
+  }
+};
+
+const ParameterTable<systems::UnicycleParameters> kUnicycleTable{
+    {{"max_speed", &systems::UnicycleParameters::max_speed}, {"max_turn_rate", &systems::UnicycleParameters::max_turn_rate}},
+    {},
+    {}};
+const ParameterTable<systems::SimpleCarParameters> kSimpleCarTable{
+    {{"wheelbase", &systems::SimpleCarParameters::wheelbase},
+     {"max_steer", &systems::SimpleCarParameters::max_steer},
+     {"max_speed", &systems::SimpleCarParameters::max_speed}},
+    {},
+    {"speeds"}};
+const ParameterTable<systems::DifferentialDriveParameters> kDriveTable{
+    {{"wheel_radius", &systems::DifferentialDriveParameters::wheel_radius},
+     {"axle_length", &systems::DifferentialDriveParameters::axle_length},
+     {"max_wheel_speed", &systems::DifferentialDriveParameters::max_wheel_speed}},
+    {},
+    {"form"}};
+const ParameterTable<systems::TrailerCarParameters> kTrailerTable{
+    {{"wheelbase", &systems::TrailerCarParameters::wheelbase},
+     {"max_steer", &systems::TrailerCarParameters::max_steer},
+     {"max_speed", &systems::TrailerCarParameters::max_speed}},
+    {{"hitch_lengths", &systems::TrailerCarParameters::hitch_lengths}},
+    {}};
+const ParameterTable<systems::RigidBody3DParameters> kRigidBodyTable{
+    {{"mass", &systems::RigidBody3DParameters::mass}}, {}, {"inertia", "thrusters", "bidirectional"}};
+const ParameterTable<systems::TwoLinkArmParameters> kTwoLinkTable{
+    {{"d1", &systems::TwoLinkArmParameters::d1},
+     {"l1", &systems::TwoLinkArmParameters::l1},
+     {"l2", &systems::TwoLinkArmParameters::l2},
+     {"m1", &systems::TwoLinkArmParameters::m1},
+     {"m2", &systems::TwoLinkArmParameters::m2},
+     {"I1", &systems::TwoLinkArmParameters::I1},
+     {"I2", &systems::TwoLinkArmParameters::I2},
+     {"gravity", &systems::TwoLinkArmParameters::gravity},
+     {"max_torque", &systems::TwoLinkArmParameters::max_torque, true}},
+    {},
+    {}};
+const ParameterTable<systems::PlanarArmParameters> kPlanarArmTable{
+    {{"gravity", &systems::PlanarArmParameters::gravity}, {"max_torque", &systems::PlanarArmParameters::max_torque, true}},
+    {{"link_lengths", &systems::PlanarArmParameters::link_lengths, true},
+     {"com_distances", &systems::PlanarArmParameters::com_distances, true},
+     {"masses", &systems::PlanarArmParameters::masses, true},
+     {"inertias", &systems::PlanarArmParameters::inertias, true}},
+    {}};
+
 systems::Thruster parse_thruster(const Field& f) {
   f.object({"position", "direction", "max_force"});
   systems::Thruster t;
@@ -270,18 +365,11 @@ ScenarioSystem parse_system(const Field& f) {
   const Field p = f.find("parameters").value_or(Field(empty, f.path() + ".parameters", f.file()));
   auto make = [&](auto&& build) { return p.rethrow([&]() -> ScenarioSystem { return build(); }); };
   if (type == "Unicycle") {
-    p.object({"max_speed", "max_turn_rate"});
-    systems::UnicycleParameters q;
-    q.max_speed = get_or(p.find("max_speed"), q.max_speed);
-    q.max_turn_rate = get_or(p.find("max_turn_rate"), q.max_turn_rate);
+    const auto q = kUnicycleTable.read(p);
     return make([&] { return systems::Unicycle(q); });
   }
   if (type == "SimpleCar") {
-    p.object({"wheelbase", "max_steer", "speeds", "max_speed"});
-    systems::SimpleCarParameters q;
-    q.wheelbase = get_or(p.find("wheelbase"), q.wheelbase);
-    q.max_steer = get_or(p.find("max_steer"), q.max_steer);
-    q.max_speed = get_or(p.find("max_speed"), q.max_speed);
+    auto q = kSimpleCarTable.read(p);
     if (const auto s = p.find("speeds")) {
       const std::string name = s->string();
       q.speeds = s->rethrow([&] { return systems::car_speeds(name); });
@@ -289,11 +377,7 @@ ScenarioSystem parse_system(const Field& f) {
     return make([&] { return systems::SimpleCar(q); });
   }
   if (type == "DifferentialDrive") {
-    p.object({"wheel_radius", "axle_length", "form", "max_wheel_speed"});
-    systems::DifferentialDriveParameters q;
-    q.wheel_radius = get_or(p.find("wheel_radius"), q.wheel_radius);
-    q.axle_length = get_or(p.find("axle_length"), q.axle_length);
-    q.max_wheel_speed = get_or(p.find("max_wheel_speed"), q.max_wheel_speed);
+    auto q = kDriveTable.read(p);
     if (const auto s = p.find("form")) {
       const std::string name = s->string();
       q.form = s->rethrow([&] { return systems::drive_form(name); });
@@ -301,12 +385,7 @@ ScenarioSystem parse_system(const Field& f) {
     return make([&] { return systems::DifferentialDrive(q); });
   }
   if (type == "TrailerCar") {
-    p.object({"wheelbase", "max_steer", "hitch_lengths", "max_speed"});
-    systems::TrailerCarParameters q;
-    q.wheelbase = get_or(p.find("wheelbase"), q.wheelbase);
-    q.max_steer = get_or(p.find("max_steer"), q.max_steer);
-    q.max_speed = get_or(p.find("max_speed"), q.max_speed);
-    if (const auto h = p.find("hitch_lengths")) q.hitch_lengths = h->numbers();
+    const auto q = kTrailerTable.read(p);
     return make([&] { return systems::TrailerCar(q); });
   }
   if (type == "Integrators") {
@@ -317,9 +396,7 @@ ScenarioSystem parse_system(const Field& f) {
     return make([&] { return systems::IntegratorChain<>(order, dim, u_max); });
   }
   if (type == "RigidBody3D") {
-    p.object({"mass", "inertia", "thrusters", "bidirectional"});
-    systems::RigidBody3DParameters q;
-    q.mass = get_or(p.find("mass"), q.mass);
+    auto q = kRigidBodyTable.read(p);
     if (const auto i = p.find("inertia")) {
       if (i->is_array() && i->raw().size() == 3 && !i->raw()[0].is_array())
         q.inertia = i->vec3().asDiagonal();
@@ -332,28 +409,11 @@ ScenarioSystem parse_system(const Field& f) {
     return make([&] { return systems::RigidBody3D(q); });
   }
   if (type == "TwoLinkArm") {
-    p.object({"d1", "l1", "l2", "m1", "m2", "I1", "I2", "gravity", "max_torque"});
-    systems::TwoLinkArmParameters q;
-    q.d1 = get_or(p.find("d1"), q.d1);
-    q.l1 = get_or(p.find("l1"), q.l1);
-    q.l2 = get_or(p.find("l2"), q.l2);
-    q.m1 = get_or(p.find("m1"), q.m1);
-    q.m2 = get_or(p.find("m2"), q.m2);
-    q.I1 = get_or(p.find("I1"), q.I1);
-    q.I2 = get_or(p.find("I2"), q.I2);
-    q.gravity = get_or(p.find("gravity"), q.gravity);
-    q.max_torque = get_or(p.find("max_torque"), q.max_torque, true);
+    const auto q = kTwoLinkTable.read(p);
     return make([&] { return systems::TwoLinkArm(q); });
   }
   if (type == "PlanarArm") {
-    p.object({"link_lengths", "com_distances", "masses", "inertias", "gravity", "max_torque"});
-    systems::PlanarArmParameters q;
-    q.link_lengths = p.at("link_lengths").numbers();
-    q.com_distances = p.at("com_distances").numbers();
-    q.masses = p.at("masses").numbers();
-    q.inertias = p.at("inertias").numbers();
-    q.gravity = get_or(p.find("gravity"), q.gravity);
-    q.max_torque = get_or(p.find("max_torque"), q.max_torque, true);
+    const auto q = kPlanarArmTable.read(p);
     return make([&] { return systems::PlanarArm(q); });
   }
   std::string list;
@@ -367,33 +427,22 @@ json system_json(const ScenarioSystem& system) {
       [&](const auto& s) {
         using S = std::decay_t<decltype(s)>;
         if constexpr (std::is_same_v<S, systems::Unicycle>) {
-          p["max_speed"] = number_json(s.parameters().max_speed);
-          p["max_turn_rate"] = number_json(s.parameters().max_turn_rate);
+          kUnicycleTable.write(p, s.parameters());
         } else if constexpr (std::is_same_v<S, systems::SimpleCar>) {
-          const auto& q = s.parameters();
-          p["wheelbase"] = q.wheelbase;
-          p["max_steer"] = q.max_steer;
-          p["speeds"] = systems::to_string(q.speeds);
-          p["max_speed"] = q.max_speed;
+          kSimpleCarTable.write(p, s.parameters());
+          p["speeds"] = systems::to_string(s.parameters().speeds);
         } else if constexpr (std::is_same_v<S, systems::DifferentialDrive>) {
-          const auto& q = s.parameters();
-          p["wheel_radius"] = q.wheel_radius;
-          p["axle_length"] = q.axle_length;
-          p["form"] = q.form == systems::DriveForm::wheels ? "wheels" : "translate_rotate";
-          p["max_wheel_speed"] = q.max_wheel_speed;
+          kDriveTable.write(p, s.parameters());
+          p["form"] = s.parameters().form == systems::DriveForm::wheels ? "wheels" : "translate_rotate";
         } else if constexpr (std::is_same_v<S, systems::TrailerCar>) {
-          const auto& q = s.parameters();
-          p["wheelbase"] = q.wheelbase;
-          p["max_steer"] = q.max_steer;
-          p["hitch_lengths"] = numbers_json(q.hitch_lengths);
-          p["max_speed"] = q.max_speed;
+          kTrailerTable.write(p, s.parameters());
         } else if constexpr (std::is_same_v<S, systems::IntegratorChain<>>) {
           p["order"] = s.order();
           p["dim"] = s.dim();
           p["u_max"] = number_json(s.action_set().upper()(0));
         } else if constexpr (std::is_same_v<S, systems::RigidBody3D>) {
           const auto& q = s.parameters();
-          p["mass"] = q.mass;
+          kRigidBodyTable.write(p, q);
           p["inertia"] = matrix3_json(q.inertia);
           json thrusters = json::array();
           for (const auto& t : q.thrusters)
@@ -403,25 +452,10 @@ json system_json(const ScenarioSystem& system) {
           p["thrusters"] = thrusters;
           p["bidirectional"] = q.bidirectional;
         } else if constexpr (std::is_same_v<S, systems::TwoLinkArm>) {
-          const auto& q = s.parameters();
-          p["d1"] = q.d1;
-          p["l1"] = q.l1;
-          p["l2"] = q.l2;
-          p["m1"] = q.m1;
-          p["m2"] = q.m2;
-          p["I1"] = q.I1;
-          p["I2"] = q.I2;
-          p["gravity"] = q.gravity;
-          p["max_torque"] = number_json(q.max_torque);
+          kTwoLinkTable.write(p, s.parameters());
         } else {
           static_assert(std::is_same_v<S, systems::PlanarArm>);
-          const auto& q = s.parameters();
-          p["link_lengths"] = numbers_json(q.link_lengths);
-          p["com_distances"] = numbers_json(q.com_distances);
-          p["masses"] = numbers_json(q.masses);
-          p["inertias"] = numbers_json(q.inertias);
-          p["gravity"] = q.gravity;
-          p["max_torque"] = number_json(q.max_torque);
+          kPlanarArmTable.write(p, s.parameters());
         }
       },
       system);
