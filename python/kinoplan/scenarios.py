@@ -52,13 +52,19 @@ def _scenario(name, description, system, robot, world, start, goal, bounds, time
             "collision_tolerance": tolerance})
 
 
+# The unit-size simple car (13.15) and the differential drive (13.16, a disc of diameter 1.2 by
+# default) several scenarios share.
+_CAR = {"type": "SimpleCar", "parameters": {"wheelbase": 1.0, "max_steer": 0.6, "speeds": "continuous", "max_speed": 1.0}}
+_DRIVE = {"type": "DifferentialDrive",
+          "parameters": {"wheel_radius": 0.2, "axle_length": 1.0, "form": "wheels", "max_wheel_speed": 5.0}}
+
+
 def empty() -> Dict[str, Any]:
     """A simple car in an empty 20 x 20 square: the baseline every planner must solve at once."""
     return _scenario(
         "empty", "A simple car (13.15) in an empty 20 x 20 world, from the lower left corner facing east to the "
         "upper right corner facing north.",
-        {"type": "SimpleCar", "parameters": {"wheelbase": 1.0, "max_steer": 0.6, "speeds": "continuous",
-                                             "max_speed": 1.0}},
+        dict(_CAR),
         {"type": "default"},
         {"dimension": 2, "obstacles": []},
         [3.0, 3.0, 0.0],
@@ -93,8 +99,7 @@ def narrow_corridor(width: float = 1.6) -> Dict[str, Any]:
     return _scenario(
         "narrow_corridor", f"A differential drive (13.16), a disc of diameter 1.2, must pass a corridor {width:g} wide "
         "and 10 long through a wall: the narrow passage that uniform sampling rarely hits.",
-        {"type": "DifferentialDrive", "parameters": {"wheel_radius": 0.2, "axle_length": 1.0, "form": "wheels",
-                                                     "max_wheel_speed": 5.0}},
+        dict(_DRIVE),
         {"type": "default"},
         {"dimension": 2, "obstacles": [_box([15.0, low / 2], [10.0, low]),
                                        _box([15.0, (high + 12.0) / 2], [10.0, 12.0 - high])]},
@@ -165,8 +170,7 @@ def forest(seed: int = 1, count: int = 60) -> Dict[str, Any]:
     return _scenario(
         "forest", f"A simple car crosses a 40 x 40 forest of {count} random discs (radii 0.5 to 1.5, seed {seed}; "
         "get('forest', seed=...) draws another).",
-        {"type": "SimpleCar", "parameters": {"wheelbase": 1.0, "max_steer": 0.6, "speeds": "continuous",
-                                             "max_speed": 1.0}},
+        dict(_CAR),
         {"type": "default"},
         {"dimension": 2, "obstacles": [{"type": "random_circles", "count": count, "radius": [0.5, 1.5],
                                         "region": {"lower": [1.0, 1.0], "upper": [39.0, 39.0]}, "seed": seed,
@@ -214,8 +218,7 @@ def maze(seed: int = 3, cells: int = 8) -> Dict[str, Any]:
     return _scenario(
         "maze", f"A differential drive (a disc of diameter 1.2) in a {cells} x {cells} perfect maze of 3 m cells "
         f"(depth-first carving, seed {seed}): from one corner cell to the opposite one.",
-        {"type": "DifferentialDrive", "parameters": {"wheel_radius": 0.2, "axle_length": 1.0, "form": "wheels",
-                                                     "max_wheel_speed": 5.0}},
+        dict(_DRIVE),
         {"type": "default"},
         {"dimension": 2, "obstacles": walls},
         [centre(0), centre(0), 0.0],

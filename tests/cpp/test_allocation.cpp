@@ -1,31 +1,9 @@
 // The hot loop of the simulator (propagate a fixed-size system) never touches the heap.
 #include <catch2/catch.hpp>
 
-// Replacing the global operator new/delete with malloc/free makes GCC 12 at -O3 report false
-// -Wmismatched-new-delete (it pairs its built-in notion of new with our free) and -Wrestrict (in
-// inlined std::string concatenation, GCC PR 105329). Both concern this test's scaffolding only.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-#pragma GCC diagnostic ignored "-Wrestrict"
-#endif
-
-#include <atomic>
-#include <cstdlib>
-#include <new>
+#include "allocation_counter.hpp"
 
 #include <kinoplan/kinoplan.hpp>
-
-namespace {
-std::atomic<long> allocations{0};
-}
-
-void* operator new(std::size_t size) {
-  ++allocations;
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace kinoplan;
 

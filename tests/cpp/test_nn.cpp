@@ -25,16 +25,7 @@
 #include <kinoplan/nn/kdtree.hpp>
 
 #ifdef KINOPLAN_NN_COUNT_ALLOCATIONS
-namespace {
-std::atomic<long> allocations{0};
-}
-void* operator new(std::size_t size) {
-  ++allocations;
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "allocation_counter.hpp"
 #endif
 
 using kinoplan::pi;
