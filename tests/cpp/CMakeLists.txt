@@ -42,6 +42,11 @@ if(NOT KINOPLAN_SANITIZE)
 endif()
 catch_discover_tests(kinoplan_nn_tests)
 
+# Planners under differential constraints (Section 14.4): plans re-simulated and re-checked here.
+add_executable(kinoplan_planner_tests test_rdt.cpp)
+target_link_libraries(kinoplan_planner_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_project_flags)
+catch_discover_tests(kinoplan_planner_tests)
+
 # Scenario files and the built-in scenario library.
 add_executable(kinoplan_scenario_tests test_scenario.cpp)
 target_link_libraries(kinoplan_scenario_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_project_flags)

@@ -1,0 +1,203 @@
+#pragma once
+/// \file common.hpp
+/// What every planner of `kinoplan::planners` shares: the options (seed, limits, cancellation,
+/// the discrete-time model of Section 14.2.2: primitive duration Delta t and integration step h),
+/// the statistics, and the result (Section 14.3.4, step 5: the plan is an action trajectory,
+/// re-simulated from x_I and re-checked before it is returned).
+
+#include <Eigen/Core>
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "kinoplan/collision/segment.hpp"
+#include "kinoplan/core/concepts.hpp"
+#include "kinoplan/core/errors.hpp"
+#include "kinoplan/core/trajectory.hpp"
+#include "kinoplan/sim/simulate.hpp"
+
+namespace kinoplan::planners {
+
+/// The local planning method (LPM, Section 14.3.4 step 3) of the RDT (Section 14.4.3).
+enum class LocalPlanner {
+  /// Apply every candidate control (U_d, or a grid of U, plus `random_controls` random ones) for
+  /// Delta t and keep the one whose state comes nearest to the sample alpha(i) (Section 14.4.3:
+  /// "applying all u in U over time Delta t and selecting the one that minimizes rho(x_r,
+  /// alpha(i))"); a primitive of U_d is never applied twice from the same point.
+  best_control,
+  /// Apply one uniformly random control for Delta t (the planner name "rrt-random").
+  random_control,
+};
+
+/// Options of the sampling-based planners. Every field is validated by `validate` (called by the
+/// planners), which throws kinoplan::invalid_argument "<planner>: <option> <reason>".
+struct PlannerOptions {
+  /// Seed of the planner's only random number generator: the same seed, problem and options give
+  /// the same result (except where the time limit or cancellation cuts a run short).
+  std::uint64_t seed = 0;
+  /// Wall-clock limit in seconds (> 0, may be +infinity), checked once per iteration.
+  double time_limit = 1.0;
+  /// Iteration limit (> 0): one iteration = one sample alpha(i) (Figure 14.19, line 2).
+  std::uint64_t max_iterations = std::numeric_limits<std::uint64_t>::max();
+  /// Optional flag set by another thread to stop the planner; read (relaxed) every iteration.
+  const std::atomic<bool>* cancel = nullptr;
+  /// Probability in [0, 1] that alpha(i) is drawn inside X_G instead of the sample bounds.
+  double goal_bias = 0.05;
+  /// Delta t > 0: the duration of one motion primitive (Section 14.2.2), a multiple of `step`.
+  double primitive_duration = 0.5;
+  /// h > 0: the fixed integration step (RK4, (14.18)); edges are integrated, split and
+  /// collision-checked at multiples of h from their start.
+  double step = 0.05;
+  /// The LPM.
+  LocalPlanner local_planner = LocalPlanner::best_control;
+  /// At most this many of the fixed candidates (U_d or the grid) are applied per extension (> 0):
+  /// when more are untried, a random subset of this size is (a grid over a 6-D action box has 729
+  /// elements). The default leaves small U_d (cars: 6, differential drive: 4) whole.
+  int max_candidates = 32;
+  /// Random controls tried in addition to U_d per extension (best_control only; >= 0). They are
+  /// fresh each time, so a point never runs out of primitives when this is positive.
+  int random_controls = 0;
+  /// Fraction in (0, 1] of the collision-free prefix kept when a primitive runs into X_obs: the
+  /// advice of Section 14.4.3 (L2358) to "travel only part of the way (perhaps half) to the
+  /// boundary" (at least one step is kept; a primitive whose first step collides fails).
+  double obstacle_fraction = 0.5;
+  /// Clip each primitive at the integration step nearest to alpha(i) (Section 14.4.3: "the
+  /// trajectory may even be clipped early to avoid overshooting alpha(i)"); candidates are then
+  /// ranked by the nearest state along them instead of their end state.
+  bool clip_at_sample = true;
+
+  /// The number of integration steps in a primitive, Delta t / h.
+  int primitive_steps() const { return static_cast<int>(std::llround(primitive_duration / step)); }
+
+  /// Throws kinoplan::invalid_argument naming `where` and the option on a bad value.
+  void validate(std::string_view where) const {
+    if (std::isnan(time_limit) || !(time_limit > 0.0))
+      check::fail(where, "time_limit must be positive, got " + check::format_number(time_limit));
+    if (max_iterations == 0) check::fail(where, "max_iterations must be positive, got 0");
+    if (std::isnan(goal_bias) || goal_bias < 0.0 || goal_bias > 1.0)
+      check::fail(where, "goal_bias must lie in [0, 1], got " + check::format_number(goal_bias));
+    check::positive(primitive_duration, where, "primitive_duration");
+    check::positive(step, where, "step");
+    const double ratio = primitive_duration / step;
+    const double n = std::round(ratio);
+    if (!(n >= 1.0) || std::abs(ratio - n) > 1e-9 * n)
+      check::fail(where, "primitive_duration (" + check::format_number(primitive_duration) +
+                             ") must be a positive integer multiple of step (" + check::format_number(step) +
+                             ")");
+    if (n > 1e7)
+      check::fail(where, "primitive_duration / step = " + check::format_number(n) + " steps is too many");
+    if (max_candidates < 1)
+      check::fail(where, "max_candidates must be positive, got " + std::to_string(max_candidates));
+    if (random_controls < 0)
+      check::fail(where, "random_controls must be non-negative, got " + std::to_string(random_controls));
+    if (random_controls > 1000)
+      check::fail(where, "random_controls must be at most 1000, got " + std::to_string(random_controls));
+    if (std::isnan(obstacle_fraction) || !(obstacle_fraction > 0.0) || obstacle_fraction > 1.0)
+      check::fail(where, "obstacle_fraction must lie in (0, 1], got " + check::format_number(obstacle_fraction));
+    if (local_planner != LocalPlanner::best_control && local_planner != LocalPlanner::random_control)
+      check::fail(where, "local_planner is not a LocalPlanner value");
+  }
+};
+
+/// Counters of one planner run.
+struct PlannerStats {
+  std::uint64_t iterations = 0;        ///< samples alpha(i) drawn
+  std::uint64_t nodes = 0;             ///< vertices of the search graph at the end
+  std::uint64_t swath_points = 0;      ///< intermediate states stored (excluding vertices)
+  std::uint64_t propagations = 0;      ///< integration steps (of length h)
+  std::uint64_t collision_checks = 0;  ///< checker calls (segment_valid, is_valid)
+  std::uint64_t splits = 0;            ///< edges split (Figure 14.20)
+  /// Goal vertices whose re-simulated plan was refused (ends just outside X_G by rounding, or
+  /// invalid); the search went on after each.
+  std::uint64_t rejected_solutions = 0;
+  double time = 0.0;                   ///< seconds from the start of planning to the return
+};
+
+/// The search graph for plotting: vertex states, parent indices (-1 for the root), the action
+/// and duration of the edge into each vertex (the root's: zero action, duration 0) and, for the
+/// edge into each vertex v, its intermediate states at the integration steps (excluding both
+/// ends): swath[swath_begin[v] .. swath_begin[v + 1]).
+template <class State, class Action>
+struct PlanTree {
+  std::vector<State> states;
+  std::vector<int> parents;
+  std::vector<Action> actions;
+  std::vector<double> durations;
+  std::vector<State> swath;
+  std::vector<std::size_t> swath_begin;  ///< size states.size() + 1
+};
+
+/// The result of a planner.
+///
+/// - `solved`: a plan is returned that was re-simulated from x_I (`trajectory`) and re-checked
+///   by the validity checker (trajectory_valid); `exact` when its final state also lies in X_G.
+///   An approximate plan (solved && !exact) ends at the point of the graph nearest X_G (by
+///   Goal::distance).
+/// - A goal vertex becomes the solution only if its re-simulated plan passes the re-check
+///   (Section 14.3.4: "If it is verified by the system simulator that x~(x_I, u~) is
+///   violation-free and the final state still lies in X_G, then a solution can be declared");
+///   otherwise the search continues (stats.rejected_solutions counts these).
+/// - `solved` is false when the graph holds only x_I, or when the re-check of the approximate
+///   plan failed (`message` says so).
+/// - `controls`: the action trajectory root -> final vertex (consecutive equal actions merged);
+///   `cost` = its duration; `time` = stats.time.
+template <System S>
+struct PlanResult {
+  using State = typename S::State;
+  bool solved = false;
+  bool exact = false;
+  ActionTrajectoryOf<S> controls;
+  TrajectoryOf<S> trajectory;
+  double cost = std::numeric_limits<double>::infinity();
+  double time = 0.0;
+  /// Goal::distance of the final state (0 for an exact solution).
+  double goal_distance = std::numeric_limits<double>::infinity();
+  PlannerStats stats;
+  PlanTree<State, typename S::Action> tree;
+  /// Why the planner stopped: "goal reached", "time limit", "iteration limit", "cancelled",
+  /// "no extensible point left", or a verification failure.
+  std::string message;
+};
+
+namespace detail {
+
+/// The topology used to sample alpha(i): the system's, with each real coordinate bounded by
+/// `bounds` (finite, lower <= upper, of the state's dimension; angles and quaternion blocks keep
+/// their own ranges, whatever the bounds say of them).
+inline Topology sample_topology(const Topology& system, const collision::StateBounds& bounds, std::string_view where) {
+  check::dimension(bounds.lower.size(), system.dim(), where, "sample_bounds.lower");
+  check::dimension(bounds.upper.size(), system.dim(), where, "sample_bounds.upper");
+  Topology out = system;
+  for (int i = 0; i < system.dim(); ++i) {
+    if (system.kind(i) != CoordinateKind::real) continue;
+    const double lo = bounds.lower(i), hi = bounds.upper(i);
+    if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo <= hi))
+      check::fail(where, "sample_bounds must be finite with lower <= upper, coordinate " + std::to_string(i) +
+                             " is [" + check::format_number(lo) + ", " + check::format_number(hi) + "]");
+    out.set_real(i, lo, hi);
+  }
+  return out;
+}
+
+}  // namespace detail
+}  // namespace kinoplan::planners
+
+namespace kinoplan::planners {
+
+/// What the planners need of a validity checker (collision/validity.hpp,
+/// collision/validity3d.hpp): `is_valid(x)`, `segment_valid(x0, x1)` (both ends valid and the
+/// motion between them collision-free, with the clearance certificate of collision/segment.hpp)
+/// and `trajectory_valid(x~)` for the final re-check.
+template <class C, class S>
+concept PlanningChecker = System<S> && requires(const C& checker, const typename S::State& x,
+                                                const TrajectoryOf<S>& trajectory) {
+  { checker.is_valid(x) } -> std::convertible_to<bool>;
+  { checker.segment_valid(x, x) } -> std::convertible_to<bool>;
+  { checker.trajectory_valid(trajectory).valid } -> std::convertible_to<bool>;
+};
+
+}  // namespace kinoplan::planners

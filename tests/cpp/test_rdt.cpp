@@ -1,0 +1,398 @@
+// The RDT under differential constraints (Figure 14.19) on the built-in scenarios. Every plan is
+// checked independently of the planner's bookkeeping: its controls are re-simulated here with
+// kinoplan::simulate, the final state tested with Goal::contains and the whole state trajectory
+// with the scenario's validity checker; every vertex and swath point of the tree is recomputed by
+// integrating the actions from the root (edge splitting must not change any state).
+#include <catch2/catch.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <variant>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include "kinoplan/core/action_set.hpp"
+#include "kinoplan/core/goal.hpp"
+#include "kinoplan/core/sampler.hpp"
+#include "kinoplan/io/scenario.hpp"
+#include "kinoplan/planners/rdt.hpp"
+#include "kinoplan/sim/integrators.hpp"
+#include "kinoplan/sim/simulate.hpp"
+
+namespace kp = kinoplan;
+using kinoplan::planners::LocalPlanner;
+using kinoplan::planners::PlannerOptions;
+
+namespace {
+
+// Largest coordinate difference along the manifold (angles the short way round).
+template <class A, class B>
+double manifold_gap(const kp::Topology& topology, const A& a, const B& b) {
+  Eigen::VectorXd d(a.size());
+  topology.difference(a, b, d);
+  return d.cwiseAbs().maxCoeff();
+}
+
+// The systems of the scenarios used here; the planner is instantiated for these only (compile
+// time), and a scenario of another system fails the test.
+template <class S>
+constexpr bool tested_system = std::is_same_v<S, kp::systems::SimpleCar> ||
+                               std::is_same_v<S, kp::systems::DifferentialDrive> ||
+                               std::is_same_v<S, kp::systems::IntegratorChain<>>;
+
+[[noreturn]] void unsupported(const std::string& name) {
+  throw std::logic_error("scenario " + name + " has a system this test does not instantiate");
+}
+
+// Calls f(sys, checker) for a scenario of a tested system. (The else branch is a plain function:
+// GCC 12 exhausts memory on FAIL or a throw expression written out there.)
+template <class F>
+void with_checker(const kp::io::Scenario& scenario, F&& f) {
+  kp::io::visit_checker(scenario, [&](const auto& sys, const auto& checker) {
+    using S = std::decay_t<decltype(sys)>;
+    if constexpr (tested_system<S>)
+      f(sys, checker);
+    else
+      unsupported(scenario.name);
+  });
+}
+
+// A built-in scenario; "name/speeds" gives its simple car the speeds named ("bug_trap/reeds_shepp").
+kp::io::Scenario scenario_named(const std::string& spec) {
+  const auto slash = spec.find('/');
+  kp::io::Scenario scenario = kp::io::builtin_scenario(spec.substr(0, slash));
+  if (slash != std::string::npos) {
+    kp::systems::SimpleCarParameters p = std::get<kp::systems::SimpleCar>(scenario.system).parameters();
+    p.speeds = kp::systems::car_speeds(spec.substr(slash + 1));
+    scenario.system = kp::systems::SimpleCar(p);
+  }
+  return scenario;
+}
+
+// Runs rdt on a built-in scenario and calls check(scenario, sys, checker, x0, result).
+template <class F>
+void plan_scenario(const std::string& name, const PlannerOptions& options, F&& check) {
+  const kp::io::Scenario scenario = scenario_named(name);
+  with_checker(scenario, [&](const auto& sys, const auto& checker) {
+    using S = std::decay_t<decltype(sys)>;
+    const typename S::State x0 = scenario.start;
+    const auto result = kp::planners::rdt(sys, checker, x0, scenario.goal, scenario.bounds, options);
+    check(scenario, sys, checker, x0, result);
+  });
+}
+
+// The plan re-simulated here, independently: ends in X_G (or, for an approximate plan, where the
+// result says) and is valid; its actions lie in U and last multiples of h.
+template <class S, class Checker, class Result>
+void check_plan(const kp::io::Scenario& scenario, const S& sys, const Checker& checker,
+                const typename S::State& x0, const Result& result, double h) {
+  REQUIRE(result.solved);
+  for (const auto& segment : result.controls.segments()) {
+    REQUIRE(sys.action_set().contains(segment.action));
+    const double n = segment.duration / h;
+    REQUIRE(std::abs(n - std::round(n)) < 1e-9 * std::round(n));
+  }
+  kp::RK4 rk4;
+  const auto trajectory = kp::simulate(sys, x0, result.controls, rk4, h);
+  REQUIRE(checker.trajectory_valid(trajectory).valid);
+  REQUIRE(scenario.goal.contains(trajectory.final_state()) == result.exact);
+  REQUIRE(manifold_gap(sys.topology(), trajectory.final_state(), result.trajectory.final_state()) == 0.0);
+  REQUIRE(result.cost == Approx(result.controls.duration()).epsilon(1e-15));
+}
+
+// Every vertex is the integration of the actions from the root to it, and every swath point the
+// integration of its edge's action from the parent for k steps of h (to 1e-12).
+template <class S, class Result>
+void check_tree_consistency(const S& sys, const typename S::State& x0, const Result& result, double h) {
+  const auto& tree = result.tree;
+  REQUIRE(tree.states.size() == tree.parents.size());
+  REQUIRE(tree.swath_begin.size() == tree.states.size() + 1);
+  REQUIRE(manifold_gap(sys.topology(), tree.states[0], x0) == 0.0);
+  kp::RK4 rk4;
+  double worst = 0.0;
+  for (std::size_t v = 1; v < tree.states.size(); ++v) {
+    std::vector<std::size_t> path;
+    for (int w = static_cast<int>(v); w > 0; w = tree.parents[static_cast<std::size_t>(w)]) {
+      REQUIRE(tree.parents[static_cast<std::size_t>(w)] < static_cast<int>(tree.states.size()));
+      path.push_back(static_cast<std::size_t>(w));
+    }
+    kp::ActionTrajectoryOf<S> controls;
+    for (auto it = path.rbegin(); it != path.rend(); ++it) controls.append(tree.actions[*it], tree.durations[*it]);
+    const auto x = kp::simulate(sys, x0, controls, rk4, h).final_state();
+    worst = std::max(worst, manifold_gap(sys.topology(), x, tree.states[v]));
+    // Intermediate points of the edge into v, from the parent's (recomputed) state.
+    const auto& parent = tree.states[static_cast<std::size_t>(tree.parents[v])];
+    for (std::size_t j = tree.swath_begin[v]; j < tree.swath_begin[v + 1]; ++j) {
+      const double k = static_cast<double>(j - tree.swath_begin[v] + 1);
+      const auto xk = kp::advance(rk4, sys, typename S::State(parent), tree.actions[v], k * h, h);
+      worst = std::max(worst, manifold_gap(sys.topology(), xk, tree.swath[j]));
+    }
+    // The swath of v has one point per interior step.
+    const double steps = tree.durations[v] / h;
+    REQUIRE(tree.swath_begin[v + 1] - tree.swath_begin[v] == static_cast<std::size_t>(std::llround(steps)) - 1);
+  }
+  REQUIRE(worst <= 1e-12);
+}
+
+PlannerOptions test_options(std::uint64_t seed) {
+  PlannerOptions options;
+  options.seed = seed;
+  options.time_limit = 60.0;
+  options.max_iterations = 200000;
+  options.goal_bias = 0.1;
+  options.primitive_duration = 0.5;
+  options.step = 0.05;
+  return options;
+}
+
+}  // namespace
+
+TEST_CASE("RDT solves the built-in scenarios and every plan re-simulates into the goal", "[rdt]") {
+  const PlannerOptions options = test_options(1);
+  // The Dubins car (forward only) in the bug trap (it must turn around inside the cavity) and in the
+  // forest.
+  for (const std::string name : {"empty", "bug_trap", "point_mass_polygons", "forest", "forest/dubins",
+                                 "narrow_corridor"}) {
+    plan_scenario(name, options, [&](const auto& scenario, const auto& sys, const auto& checker, const auto& x0,
+                                     const auto& result) {
+      INFO(name << ": " << result.message << ", " << result.stats.iterations << " iterations, "
+                << result.stats.nodes << " nodes");
+      REQUIRE(result.exact);
+      check_plan(scenario, sys, checker, x0, result, options.step);
+      REQUIRE(result.message == "goal reached");
+      REQUIRE(result.stats.nodes == result.tree.states.size());
+      REQUIRE(result.stats.iterations <= options.max_iterations);
+      REQUIRE(result.stats.propagations > 0);
+      if (name == "forest/dubins" || name == "bug_trap")  // the Dubins car never reverses
+        for (const auto& segment : result.controls.segments()) REQUIRE(segment.action(0) >= 0.0);
+    });
+  }
+}
+
+TEST_CASE("RDT edge splitting keeps every vertex and swath state on the re-simulated trajectory", "[rdt]") {
+  for (const std::string name : {"empty", "point_mass_polygons"}) {
+    PlannerOptions options = test_options(3);
+    options.max_iterations = 1500;  // a bushy tree, whether or not it is solved by then
+    options.goal_bias = 0.0;
+    plan_scenario(name, options, [&](const auto&, const auto& sys, const auto&, const auto& x0, const auto& result) {
+      INFO(name << ": " << result.stats.nodes << " nodes, " << result.stats.splits << " splits");
+      REQUIRE(result.stats.splits > 10);  // the test exercises splitting
+      check_tree_consistency(sys, x0, result, options.step);
+    });
+  }
+}
+
+TEST_CASE("RDT is deterministic for a seed and differs between seeds", "[rdt]") {
+  for (const std::string name : {"empty", "point_mass_polygons"})
+    for (const LocalPlanner lpm : {LocalPlanner::best_control, LocalPlanner::random_control}) {
+      INFO(name << (lpm == LocalPlanner::best_control ? " best control" : " random control"));
+      PlannerOptions options = test_options(7);
+      options.local_planner = lpm;
+      options.max_iterations = 3000;
+      using Controls = std::vector<std::pair<Eigen::VectorXd, double>>;
+      auto controls_of = [&](std::uint64_t seed) {
+        Controls out;
+        PlannerOptions o = options;
+        o.seed = seed;
+        plan_scenario(name, o, [&](const auto&, const auto&, const auto&, const auto&, const auto& result) {
+          REQUIRE(result.solved);
+          for (const auto& s : result.controls.segments()) out.emplace_back(Eigen::VectorXd(s.action), s.duration);
+          out.emplace_back(Eigen::VectorXd::Constant(1, static_cast<double>(result.stats.nodes)),
+                           static_cast<double>(result.stats.iterations));
+        });
+        return out;
+      };
+      const Controls a = controls_of(11), b = controls_of(11), c = controls_of(12);
+      REQUIRE(a == b);
+      REQUIRE(a != c);
+    }
+}
+
+TEST_CASE("RDT with random controls solves the empty scenario", "[rdt]") {
+  PlannerOptions options = test_options(5);
+  options.local_planner = LocalPlanner::random_control;
+  plan_scenario("empty", options, [&](const auto& scenario, const auto& sys, const auto& checker, const auto& x0,
+                                      const auto& result) {
+    REQUIRE(result.exact);
+    check_plan(scenario, sys, checker, x0, result, options.step);
+  });
+}
+
+TEST_CASE("RDT with a random subset of the control grid per extension solves the point mass", "[rdt]") {
+  PlannerOptions options = test_options(4);
+  options.max_candidates = 3;  // of the 9 grid controls
+  options.random_controls = 1;
+  plan_scenario("point_mass_polygons", options, [&](const auto& scenario, const auto& sys, const auto& checker,
+                                                    const auto& x0, const auto& result) {
+    REQUIRE(result.exact);
+    check_plan(scenario, sys, checker, x0, result, options.step);
+  });
+}
+
+TEST_CASE("RDT stopped early returns the point of the tree nearest the goal", "[rdt]") {
+  PlannerOptions options = test_options(2);
+  options.max_iterations = 40;
+  options.goal_bias = 0.0;
+  plan_scenario("forest", options, [&](const auto& scenario, const auto& sys, const auto& checker, const auto& x0,
+                                       const auto& result) {
+    REQUIRE(result.message == "iteration limit");
+    REQUIRE(result.stats.iterations == 40);
+    REQUIRE_FALSE(result.exact);
+    check_plan(scenario, sys, checker, x0, result, options.step);
+    // Brute force over every vertex and swath point.
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const auto& x : result.tree.states) nearest = std::min(nearest, scenario.goal.distance(x));
+    for (const auto& x : result.tree.swath) nearest = std::min(nearest, scenario.goal.distance(x));
+    REQUIRE(result.goal_distance == Approx(nearest).margin(1e-12));
+    REQUIRE(result.goal_distance > 0.0);
+  });
+}
+
+TEST_CASE("RDT stops when cancelled from another thread", "[rdt]") {
+  // A goal of measure zero (all tolerances 0 around a state no primitive hits): never reached.
+  const kp::io::Scenario scenario = kp::io::builtin_scenario("empty");
+  const kp::Goal unreachable = kp::Goal::box(Eigen::Vector3d(17.01234, 16.98765, 1.2345), Eigen::Vector3d::Zero(),
+                                             scenario.goal.topology());
+  std::atomic<bool> cancel{false};
+  PlannerOptions options = test_options(0);
+  options.time_limit = 30.0;
+  options.max_iterations = std::numeric_limits<std::uint64_t>::max();
+  options.cancel = &cancel;
+  with_checker(scenario, [&](const auto& sys, const auto& checker) {
+    using S = std::decay_t<decltype(sys)>;
+    const typename S::State x0 = scenario.start;
+    std::thread canceller([&] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      cancel.store(true);
+    });
+    const auto started = std::chrono::steady_clock::now();
+    const auto result = kp::planners::rdt(sys, checker, x0, unreachable, scenario.bounds, options);
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    canceller.join();
+    REQUIRE(result.message == "cancelled");
+    REQUIRE(elapsed < 5.0);
+    REQUIRE(result.stats.iterations > 0);
+    REQUIRE_FALSE(result.exact);
+    // Already cancelled: not a single iteration.
+    const auto again = kp::planners::rdt(sys, checker, x0, unreachable, scenario.bounds, options);
+    REQUIRE(again.message == "cancelled");
+    REQUIRE(again.stats.iterations == 0);
+    REQUIRE_FALSE(again.solved);
+  });
+}
+
+TEST_CASE("RDT honours the time limit", "[rdt]") {
+  const kp::io::Scenario scenario = kp::io::builtin_scenario("empty");
+  const kp::Goal unreachable = kp::Goal::box(Eigen::Vector3d(17.01234, 16.98765, 1.2345), Eigen::Vector3d::Zero(),
+                                             scenario.goal.topology());
+  PlannerOptions options = test_options(0);
+  options.time_limit = 0.2;
+  options.max_iterations = std::numeric_limits<std::uint64_t>::max();
+  with_checker(scenario, [&](const auto& sys, const auto& checker) {
+    using S = std::decay_t<decltype(sys)>;
+    const auto result = kp::planners::rdt(sys, checker, typename S::State(scenario.start), unreachable,
+                                          scenario.bounds, options);
+    REQUIRE(result.message == "time limit");
+    REQUIRE(result.time >= 0.2);
+    REQUIRE(result.time < 2.0);
+  });
+}
+
+TEST_CASE("RDT refuses bad options and bad problems with clear messages", "[rdt]") {
+  const kp::io::Scenario scenario = kp::io::builtin_scenario("empty");
+  with_checker(scenario, [&](const auto& sys, const auto& checker) {
+    using S = std::decay_t<decltype(sys)>;
+    const typename S::State x0 = scenario.start;
+    auto plan = [&](const PlannerOptions& o) {
+      return kp::planners::rdt(sys, checker, x0, scenario.goal, scenario.bounds, o);
+    };
+    auto with = [](auto change) {
+      PlannerOptions o;
+      o.max_iterations = 10;
+      change(o);
+      return o;
+    };
+    using Catch::Matchers::Contains;
+    REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.time_limit = 0.0; })), Contains("rdt: time_limit must be positive"));
+    REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.time_limit = std::nan(""); })), Contains("time_limit"));
+    REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.max_iterations = 0; })), Contains("rdt: max_iterations"));
+    REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.goal_bias = 1.5; })), Contains("rdt: goal_bias must lie in [0, 1]"));
+    REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.step = -0.1; })), Contains("rdt: step must be positive"));
+    REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.primitive_duration = 0.0; })),
+                        Contains("rdt: primitive_duration must be positive"));
+    REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.primitive_duration = 0.12; })),
+                        Contains("primitive_duration (0.12) must be a positive integer multiple of step (0.05)"));
+    REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.primitive_duration = 0.01; })), Contains("multiple of step"));
+    REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.random_controls = -1; })), Contains("rdt: random_controls"));
+    REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.max_candidates = 0; })), Contains("rdt: max_candidates"));
+    REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.obstacle_fraction = 0.0; })), Contains("rdt: obstacle_fraction"));
+    REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.obstacle_fraction = 1.5; })), Contains("rdt: obstacle_fraction"));
+    REQUIRE_NOTHROW(plan(with([](auto& o) { o.primitive_duration = 0.15; })));  // 3 steps, despite rounding
+    // Bad problems (the empty scenario's system is a SimpleCar).
+    if constexpr (std::is_same_v<S, kp::systems::SimpleCar>) {
+      const PlannerOptions ok = with([](auto&) {});
+      REQUIRE_THROWS_WITH(kp::planners::rdt(sys, checker, typename S::State(-5.0, -5.0, 0.0), scenario.goal,
+                                            scenario.bounds, ok),
+                          Contains("rdt: start is not valid"));
+      REQUIRE_THROWS_WITH(kp::planners::rdt(sys, checker, typename S::State(1.0, std::nan(""), 0.0), scenario.goal,
+                                            scenario.bounds, ok),
+                          Contains("rdt: start must be finite"));
+      kp::collision::StateBounds unbounded = scenario.bounds;
+      unbounded.upper(0) = std::numeric_limits<double>::infinity();
+      REQUIRE_THROWS_WITH(kp::planners::rdt(sys, checker, x0, scenario.goal, unbounded, ok),
+                          Contains("rdt: sample_bounds must be finite"));
+      kp::collision::StateBounds short_bounds{Eigen::VectorXd::Zero(2), Eigen::VectorXd::Ones(2)};
+      REQUIRE_THROWS_WITH(kp::planners::rdt(sys, checker, x0, scenario.goal, short_bounds, ok),
+                          Contains("rdt: sample_bounds.lower has dimension 2, expected 3"));
+      const kp::Goal goal4 = kp::Goal::ball(Eigen::VectorXd::Zero(4), 1.0, kp::Topology(4));
+      REQUIRE_THROWS_WITH(kp::planners::rdt(sys, checker, x0, goal4, scenario.bounds, ok),
+                          Contains("rdt: goal has dimension 4, expected 3"));
+    } else {
+      FAIL("the empty scenario should have a SimpleCar");
+    }
+  });
+}
+
+TEST_CASE("Goal-biased samples lie in the goal region", "[rdt]") {
+  kp::Topology topology(4);
+  topology.set_real(0, 0.0, 10.0).set_real(1, 0.0, 10.0).set_angle(2).set_real(3, -1.0, 1.0);
+  topology.set_weight(3, 0.5);
+  kp::RandomSampler<Eigen::Vector4d> sampler(topology, 3);
+  const double inf = std::numeric_limits<double>::infinity();
+  const kp::Goal box =
+      kp::Goal::box(Eigen::Vector4d(5.0, 9.5, 3.0, 0.0), Eigen::Vector4d(0.5, 1.0, 0.4, inf), topology);
+  const kp::Goal ball = kp::Goal::ball(Eigen::Vector4d(5.0, 5.0, -3.1, 0.5), 0.7, topology);
+  double spread_angle = 0.0, spread_free = 0.0;
+  for (int i = 0; i < 2000; ++i) {
+    const Eigen::Vector4d a = kp::planners::detail::sample_goal<Eigen::Vector4d>(box, sampler);
+    REQUIRE(box.contains(a));
+    REQUIRE((a(2) > -kp::pi && a(2) <= kp::pi));  // wrapped
+    spread_free = std::max(spread_free, std::abs(a(3)));
+    const Eigen::Vector4d b = kp::planners::detail::sample_goal<Eigen::Vector4d>(ball, sampler);
+    REQUIRE(ball.contains(b));
+    REQUIRE((b(2) > -kp::pi && b(2) <= kp::pi));
+    spread_angle = std::max(spread_angle, std::abs(kp::wrap_angle(b(2) + 3.1)));
+  }
+  REQUIRE(spread_free > 0.9);    // the free coordinate covers its sample range [-1, 1]
+  REQUIRE(spread_angle > 0.6);   // the ball is filled up to its radius, across the angle wrap
+}
+
+TEST_CASE("The control grid respects restricted coordinates and the box", "[rdt]") {
+  kp::ActionSet<2> set(Eigen::Vector2d(-1.0, -0.5), Eigen::Vector2d(1.0, 0.5));
+  set.restrict_values(0, {-1.0, 0.0, 1.0});
+  const auto grid = kp::planners::detail::candidate_controls<Eigen::Vector2d>(set, "test");
+  REQUIRE(grid.size() == 9);
+  for (const auto& u : grid) REQUIRE(set.contains(u));
+  for (std::size_t i = 0; i < grid.size(); ++i)
+    for (std::size_t j = i + 1; j < grid.size(); ++j) REQUIRE(grid[i] != grid[j]);
+  using A1 = kp::ActionSet<1>::Action;
+  kp::ActionSet<1> unbounded(A1(-std::numeric_limits<double>::infinity()), A1(1.0));
+  REQUIRE_THROWS_WITH(kp::planners::detail::candidate_controls<A1>(unbounded, "rdt"),
+                      Catch::Matchers::Contains("rdt: the action set has no U_d and coordinate 0"));
+}
