@@ -75,7 +75,11 @@ def empty() -> Dict[str, Any]:
 
 def bug_trap() -> Dict[str, Any]:
     """A Dubins car (no reverse) inside a C-shaped trap that opens away from the goal."""
-    trap = [(7, 13), (13, 13), (13, 7), (7, 7), (7, 8), (12, 8), (12, 12), (7, 12)]
+    # Walls 1 thick around a cavity 9 deep and 7 high, open to the west. A forward-only U-turn at
+    # full lock (radius 1 / tan 0.6 = 1.46, body 1.5 x 0.8 from the rear axle) sweeps from 1.86
+    # below the rear axle's turning centre to 2.39 above it and 2.39 ahead: from the start below
+    # the middle the car can turn inside and leave; a cavity 4 high would trap it for good.
+    trap = [(5, 14.5), (15, 14.5), (15, 5.5), (5, 5.5), (5, 6.5), (14, 6.5), (14, 13.5), (5, 13.5)]
     return _scenario(
         "bug_trap", "The bug trap: a Dubins car (13.15 with u_s in {0, 1}) starts inside a C-shaped obstacle "
         "facing its closed end; the goal lies behind the trap. Greedy, metric-driven growth toward the goal "
@@ -84,8 +88,8 @@ def bug_trap() -> Dict[str, Any]:
                                              "max_speed": 1.0}},
         {"type": "default"},
         {"dimension": 2, "obstacles": [_polygon(trap)]},
-        [9.0, 10.0, 0.0],
-        {"center": [17.0, 10.0, 0.0], "tolerance": [0.5, 0.5, "inf"]},
+        [9.5, 9.0, 0.0],
+        {"center": [18.0, 10.0, 0.0], "tolerance": [0.5, 0.5, "inf"]},
         {"lower": [0.0, 0.0, -PI], "upper": [20.0, 20.0, PI]},
         10.0)
 

@@ -343,7 +343,7 @@ def test_malformed_scenarios_name_the_file_and_field(tmp_path):
     crossing["world"]["obstacles"][0]["vertices"] = [[0, 0], [2, 2], [2, 0], [0, 2]]
     assert "world.obstacles[0].vertices: Polygon" in error_of(crossing)
     collide = json.loads(json.dumps(base))
-    collide["start"] = [12.5, 10.0, 0.0]  # on the trap's closed side
+    collide["start"] = [14.0, 10.0, 0.0]  # in the wall at the trap's closed end
     assert "start: the robot at the start state is in collision" in error_of(collide)
     extra = json.loads(json.dumps(base))
     extra["robot"]["colour"] = "red"
