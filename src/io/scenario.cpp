@@ -254,8 +254,11 @@ double get_or(const std::optional<Field>& f, double fallback, bool allow_infinit
 }
 
 /// The parameters of a system's parameter struct P, named as in the Python constructors: one
-/// table per system serves reading (defaults from P{}) and writing.
-template <class P>
+/// table per system serves reading (defaults from P{}) and writing. `HasLists` says whether P has
+/// list parameters (std::vector<double> members): without them the list code is not instantiated
+/// (GCC 12 warns falsely, -Warray-bounds, about a vector assigned through a member pointer into a
+/// struct that has no vector).
+template <class P, bool HasLists = false>
 struct ParameterTable {
   struct Number {
     const char* name;
@@ -293,14 +296,16 @@ struct ParameterTable {
     check_keys(p);
     P q;
     for (const auto& n : numbers) q.*n.member = get_or(p.find(n.name), q.*n.member, n.infinite_allowed);
-    for (const auto& l : lists)
-      if (l.required || p.has(l.name)) q.*l.member = p.at(l.name).numbers();
+    if constexpr (HasLists)
+      for (const auto& l : lists)
+        if (l.required || p.has(l.name)) q.*l.member = p.at(l.name).numbers();
     return q;
   }
 
   void write(json& out, const P& q) const {
     for (const auto& n : numbers) out[n.name] = number_json(q.*n.member);
-    for (const auto& l : lists) out[l.name] = numbers_json(q.*l.member);
+    if constexpr (HasLists)
+      for (const auto& l : lists) out[l.name] = numbers_json(q.*l.member);
   }
 };
 
@@ -320,7 +325,7 @@ const ParameterTable<systems::DifferentialDriveParameters> kDriveTable{
      {"max_wheel_speed", &systems::DifferentialDriveParameters::max_wheel_speed}},
     {},
     {"form"}};
-const ParameterTable<systems::TrailerCarParameters> kTrailerTable{
+const ParameterTable<systems::TrailerCarParameters, true> kTrailerTable{
     {{"wheelbase", &systems::TrailerCarParameters::wheelbase},
      {"max_steer", &systems::TrailerCarParameters::max_steer},
      {"max_speed", &systems::TrailerCarParameters::max_speed}},
@@ -340,7 +345,7 @@ const ParameterTable<systems::TwoLinkArmParameters> kTwoLinkTable{
      {"max_torque", &systems::TwoLinkArmParameters::max_torque, true}},
     {},
     {}};
-const ParameterTable<systems::PlanarArmParameters> kPlanarArmTable{
+const ParameterTable<systems::PlanarArmParameters, true> kPlanarArmTable{
     {{"gravity", &systems::PlanarArmParameters::gravity}, {"max_torque", &systems::PlanarArmParameters::max_torque, true}},
     {{"link_lengths", &systems::PlanarArmParameters::link_lengths, true},
      {"com_distances", &systems::PlanarArmParameters::com_distances, true},
