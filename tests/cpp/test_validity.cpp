@@ -288,6 +288,18 @@ TEST_CASE("Bounds and the stopping-distance phase constraint of Example 14.1", "
   CHECK_FALSE(checker.is_valid(x));
   x(4) = -2.1;
   CHECK_FALSE(checker.is_valid(x));
+  // Closed bounds up to rounding: a speed that reaches 2 exactly in exact arithmetic may land an
+  // ulp beyond it (e.g. 40 RK4 steps of 0.05 s at 1 m/s^2); it stays valid, 1e-9 beyond does not.
+  double speed = 0.0;
+  for (int k = 0; k < 40; ++k) speed += 0.05 * a_max;
+  x(4) = speed;
+  CHECK(checker.is_valid(x));
+  x(4) = std::nextafter(std::nextafter(2.0, 3.0), 3.0);
+  CHECK(checker.is_valid(x));
+  x(4) = -x(4);
+  CHECK(checker.is_valid(x));
+  x(4) = 2.0 + 1e-9;
+  CHECK_FALSE(checker.is_valid(x));
   x(4) = 0.0;
 
   // Independently of the formula: brake at -a_max by simulation (RK4 is exact for this quadratic

@@ -22,6 +22,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <functional>
@@ -43,7 +44,8 @@ struct TrajectoryValidity {
 };
 
 /// Per-coordinate state bounds lower <= x <= upper (Section 14.1.3: e.g. velocity bounds as phase
-/// constraints). Entries may be infinite; lower <= upper is required entrywise.
+/// constraints). Entries may be infinite; lower <= upper is required entrywise. Checked as closed
+/// sets up to rounding (StateConstraints::bound_slack: 1e-12 max(1, |bound|)).
 struct StateBounds {
   Eigen::VectorXd lower;
   Eigen::VectorXd upper;
@@ -82,12 +84,21 @@ public:
   const std::optional<StateBounds>& bounds() const { return bounds_; }
   std::size_t constraint_count() const { return constraints_.size(); }
 
-  /// In bounds and every h_i(x) <= 0 (a NaN h_i counts as violated). x must have the dimension
-  /// given at construction (not checked here).
+  /// A bound is a closed set up to rounding: x_i <= upper_i + bound_slack(upper_i), likewise below.
+  /// A coordinate that reaches its bound exactly in exact arithmetic (the speed s = 1 after
+  /// accelerating at 0.5 for 2 s) lands on either side of it by an ulp depending on how the
+  /// integration steps were rounded; without the slack a planner's re-simulation of a plan (step
+  /// (k h) / k instead of h) would flip such states and refuse valid plans.
+  static double bound_slack(double bound) { return 1e-12 * std::max(1.0, std::abs(bound)); }
+
+  /// In bounds (closed, up to bound_slack) and every h_i(x) <= 0 (a NaN h_i counts as violated).
+  /// x must have the dimension given at construction (not checked here).
   bool satisfied(const State& x) const {
     if (bounds_)
-      for (Eigen::Index i = 0; i < x.size(); ++i)
-        if (!(x(i) >= bounds_->lower(i) && x(i) <= bounds_->upper(i))) return false;
+      for (Eigen::Index i = 0; i < x.size(); ++i) {
+        const double lo = bounds_->lower(i), hi = bounds_->upper(i);
+        if (!(x(i) >= lo - bound_slack(lo) && x(i) <= hi + bound_slack(hi))) return false;
+      }
     for (const Constraint& h : constraints_)
       if (!(h(x) <= 0.0)) return false;
     return true;
