@@ -186,6 +186,25 @@ def forest(seed: int = 1, count: int = 60) -> Dict[str, Any]:
         10.0)
 
 
+def second_order_car(seed: int = 2, count: int = 30) -> Dict[str, Any]:
+    """The second-order car (speed and steering angle as states) crosses a seeded forest and stops."""
+    return _scenario(
+        "second_order_car", f"A car whose speed and steering angle are states (the simple car with integrators, "
+        f"Section 13.2.4) starts at rest, crosses a 30 x 30 forest of {count} random discs (seed {seed}) and comes "
+        "to a stop (speed at most 0.25) in the far corner.",
+        {"type": "SecondOrderCar", "parameters": {"wheelbase": 1.0, "max_steer": 0.6, "max_speed": 1.0,
+                                                  "max_acceleration": 0.5, "max_steer_rate": 1.0}},
+        {"type": "default"},
+        {"dimension": 2, "obstacles": [{"type": "random_circles", "count": count, "radius": [0.5, 1.5],
+                                        "region": {"lower": [1.0, 1.0], "upper": [29.0, 29.0]}, "seed": seed,
+                                        "keep_clear": [{"center": [3.0, 3.0], "radius": 3.0},
+                                                       {"center": [27.0, 27.0], "radius": 3.0}]}]},
+        [3.0, 3.0, PI / 4, 0.0, 0.0],
+        {"center": [27.0, 27.0, PI / 4, 0.0, 0.0], "tolerance": [1.0, 1.0, "inf", 0.25, "inf"]},
+        {"lower": [0.0, 0.0, -PI, -1.0, -0.6], "upper": [30.0, 30.0, PI, 1.0, 0.6]},
+        20.0)
+
+
 def maze(seed: int = 3, cells: int = 8) -> Dict[str, Any]:
     """A differential drive in a perfect maze of cells x cells (depth-first carving, seeded)."""
     if not (2 <= cells <= 40):
@@ -322,6 +341,7 @@ GENERATORS: Dict[str, Callable[..., Dict[str, Any]]] = {
     "parallel_parking": parallel_parking,
     "parallel_parking_trailer": lambda clearance=1.2: parallel_parking(clearance, trailer=True),
     "forest": forest,
+    "second_order_car": second_order_car,
     "maze": maze,
     "point_mass_polygons": point_mass_polygons,
     "spacecraft_boxes": spacecraft_boxes,

@@ -247,7 +247,8 @@ json matrix3_json(const Eigen::Matrix3d& m) {
 // ---------------------------------------------------------------------------------------------
 
 const std::vector<std::string> kSystemTypes = {"Unicycle",  "SimpleCar",   "DifferentialDrive", "TrailerCar",
-                                               "Integrators", "RigidBody3D", "TwoLinkArm",        "PlanarArm"};
+                                               "Integrators", "RigidBody3D", "TwoLinkArm",        "PlanarArm",
+                                               "SecondOrderCar"};
 
 double get_or(const std::optional<Field>& f, double fallback, bool allow_infinite = false) {
   return f ? f->number(allow_infinite) : fallback;
@@ -353,6 +354,15 @@ const ParameterTable<systems::PlanarArmParameters, true> kPlanarArmTable{
      {"inertias", &systems::PlanarArmParameters::inertias, true}},
     {}};
 
+const ParameterTable<systems::SecondOrderCarParameters> kSecondOrderCarTable{
+    {{"wheelbase", &systems::SecondOrderCarParameters::wheelbase},
+     {"max_steer", &systems::SecondOrderCarParameters::max_steer},
+     {"max_speed", &systems::SecondOrderCarParameters::max_speed},
+     {"max_acceleration", &systems::SecondOrderCarParameters::max_acceleration},
+     {"max_steer_rate", &systems::SecondOrderCarParameters::max_steer_rate}},
+    {},
+    {}};
+
 systems::Thruster parse_thruster(const Field& f) {
   f.object({"position", "direction", "max_force"});
   systems::Thruster t;
@@ -421,6 +431,10 @@ ScenarioSystem parse_system(const Field& f) {
     const auto q = kPlanarArmTable.read(p);
     return make([&] { return systems::PlanarArm(q); });
   }
+  if (type == "SecondOrderCar") {
+    const auto q = kSecondOrderCarTable.read(p);
+    return make([&] { return systems::SecondOrderCar(q); });
+  }
   std::string list;
   for (const auto& name : kSystemTypes) list += (list.empty() ? "" : ", ") + name;
   type_field.fail("unknown system '" + type + "' (known: " + list + ")");
@@ -458,6 +472,8 @@ json system_json(const ScenarioSystem& system) {
           p["bidirectional"] = q.bidirectional;
         } else if constexpr (std::is_same_v<S, systems::TwoLinkArm>) {
           kTwoLinkTable.write(p, s.parameters());
+        } else if constexpr (std::is_same_v<S, systems::SecondOrderCar>) {
+          kSecondOrderCarTable.write(p, s.parameters());
         } else {
           static_assert(std::is_same_v<S, systems::PlanarArm>);
           kPlanarArmTable.write(p, s.parameters());
@@ -840,25 +856,14 @@ collision::StateBounds parse_bounds(const Field& f, int n) {
   return b;
 }
 
-/// The robot's bodies collide at configuration-of-x? Without building a checker: poses from the
-/// robot's kinematics, one query per body.
+/// The robot collides at the start state: judged by the scenario's own checker (visit_checker),
+/// so that the robot is placed exactly as planners will place it. Called after the bounds have
+/// been checked, and a scenario has no phase constraints: not valid means in collision.
 bool start_collides(const Scenario& s) {
-  const Eigen::VectorXd q = std::visit([&](const auto& sys) -> Eigen::VectorXd {
+  return !visit_checker(s, [&](const auto& sys, const auto& checker) {
     using State = typename std::decay_t<decltype(sys)>::State;
-    const State x = State(s.start);
-    return Eigen::VectorXd(sys.configuration(x));
-  }, s.system);
-  if (const auto* body = std::get_if<Body3D>(&s.robot)) {
-    const Eigen::Vector4d h = q.segment<4>(3);
-    const Eigen::Quaterniond rotation(h(0), h(1), h(2), h(3));
-    return std::get<1>(s.world)->collides(*body, q.head<3>(), rotation.normalized());
-  }
-  const auto& robot = std::get<Robot2D>(s.robot);
-  collision::Pose2DList poses;
-  robot.poses(q, poses);
-  for (std::size_t i = 0; i < robot.body_count(); ++i)
-    if (std::get<0>(s.world)->collides(robot.body(i), poses[i])) return true;
-  return false;
+    return checker.is_valid(State(s.start));
+  });
 }
 
 }  // namespace
@@ -880,6 +885,16 @@ void Scenario::validate(const std::string& file) const {
     if (!(start(i) >= bounds.lower(i) && start(i) <= bounds.upper(i)))
       fail("start", "coordinate " + std::to_string(i) + " = " + check::format_number(start(i)) + " is outside the bounds [" +
                         check::format_number(bounds.lower(i)) + ", " + check::format_number(bounds.upper(i)) + "]");
+  }
+  // X_G must be reachable: its centre inside the bounds on every real coordinate (angles and
+  // quaternion blocks have no bounds to leave).
+  const Topology topology = std::visit([](const auto& sys) { return Topology(sys.topology()); }, system);
+  for (int i = 0; i < n; ++i) {
+    const double c = goal.center()(i);
+    if (topology.kind(i) == CoordinateKind::real && !(c >= bounds.lower(i) && c <= bounds.upper(i)))
+      fail("goal.center", "coordinate " + std::to_string(i) + " = " + check::format_number(c) +
+                              " is outside the bounds [" + check::format_number(bounds.lower(i)) + ", " +
+                              check::format_number(bounds.upper(i)) + "]: the goal cannot be reached");
   }
   if (!(collision_tolerance > 0.0 && std::isfinite(collision_tolerance)))
     fail("collision_tolerance", "must be positive and finite, got " + check::format_number(collision_tolerance));

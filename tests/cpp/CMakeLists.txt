@@ -43,7 +43,7 @@ endif()
 catch_discover_tests(kinoplan_nn_tests)
 
 # Planners under differential constraints (Section 14.4): plans re-simulated and re-checked here.
-add_executable(kinoplan_planner_tests test_rdt.cpp)
+add_executable(kinoplan_planner_tests test_rdt.cpp test_rdt_variants.cpp)
 target_link_libraries(kinoplan_planner_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_project_flags)
 catch_discover_tests(kinoplan_planner_tests)
 
@@ -59,3 +59,15 @@ if(NOT KINOPLAN_SANITIZE)
   target_link_libraries(kinoplan_allocation_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_project_flags)
   catch_discover_tests(kinoplan_allocation_tests)
 endif()
+
+# Planners without steering besides the RDT (SST, EST; Section 14.4.4): plans re-simulated and
+# re-checked here, SST's costs against an analytic lower bound.
+add_executable(kinoplan_sst_tests test_sst.cpp)
+target_link_libraries(kinoplan_sst_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_project_flags)
+catch_discover_tests(kinoplan_sst_tests)
+
+# Steering functions (exact BVP solvers from Section 15.3, checked against OMPL's distances) and
+# the planners that use them (rrt-steer, prm-steer, rrt*-steer; Section 14.4.4).
+add_executable(kinoplan_steer_tests test_steer.cpp)
+target_link_libraries(kinoplan_steer_tests PRIVATE kinoplan kinoplan_ompl Catch2::Catch2WithMain kinoplan_project_flags)
+catch_discover_tests(kinoplan_steer_tests)

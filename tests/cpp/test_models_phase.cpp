@@ -427,6 +427,21 @@ TEST_CASE("combinator on the simple car gives the continuous (13.47) and C1 (13.
   check_jacobians(smoothed, 0.5, 0.5);
 }
 
+TEST_CASE("the second-order car is the simple car (13.15) with integrators on speed and steering",
+          "[h1][combinator]") {
+  const double L = 1.3, steer = 0.5, speed = 2.0, accel = 0.7, rate = 0.9;
+  const SecondOrderCar named({L, steer, speed, accel, rate});
+  const AddIntegrators<SimpleCar, 2> built(SimpleCar({L, steer, CarSpeeds::continuous, speed}), {{0, accel}, {1, rate}});
+  check_same_f(named, built, [](const auto& u) { return u; }, 1.0);
+  check_same_topology(named.topology(), built.topology());
+  CHECK(named.action_set().lower() == built.action_set().lower());
+  CHECK(named.action_set().upper() == built.action_set().upper());
+  CHECK(built.state_names() == named.state_names());
+  CHECK(built.action_names() == named.action_names());
+  CHECK_THROWS_WITH(SecondOrderCar({1.0, 1.6, 1.0, 1.0, 1.0}), Contains("max_steer"));
+  CHECK_THROWS_WITH(SecondOrderCar({1.0, 0.5, 1.0, -1.0, 1.0}), Contains("max_acceleration"));
+}
+
 TEST_CASE("combinator on the differential drive gives the smooth differential drive (13.49)",
           "[h1][combinator]") {
   const SmoothDifferentialDrive named({0.3, 0.8, 2.0, 1.5});

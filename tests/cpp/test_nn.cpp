@@ -193,6 +193,10 @@ void check_against_brute_force(const Topology& t, int count, int every, int fina
       const int victim = static_cast<int>(rng() % points.size());
       tree.deactivate(victim);
       active[static_cast<std::size_t>(victim)] = 0;
+    } else if (u01(rng) < 0.06) {  // and some come back (activate: rdt-rc's change of model)
+      const int back = static_cast<int>(rng() % points.size());
+      tree.activate(back);
+      active[static_cast<std::size_t>(back)] = 1;
     }
     if (i % every == 0) {
       checker.query(random_state(t, rng, bases), rng);
@@ -290,6 +294,10 @@ TEST_CASE("identical points are answered by the smallest active id", "[nn]") {
   tree.within_radius(Eigen::Vector3d(0, 0, 0), 10.0, out);
   CHECK(out.empty());
   CHECK(tree.active_size() == 0);
+  tree.activate(7);
+  tree.activate(7);  // idempotent
+  CHECK(tree.active_size() == 1);
+  CHECK(tree.nearest(Eigen::Vector3d(0, 0, 0)).id == 7);
 }
 
 TEST_CASE("kd-tree rejects bad input", "[nn]") {
@@ -301,6 +309,7 @@ TEST_CASE("kd-tree rejects bad input", "[nn]") {
   CHECK_THROWS_AS(tree.add(Eigen::Vector3d(0, NAN, 0)), invalid_argument);
   tree.add(Eigen::Vector3d(0, 0, 0));
   CHECK_THROWS_AS(tree.deactivate(1), invalid_argument);
+  CHECK_THROWS_AS(tree.activate(1), invalid_argument);
   std::vector<Neighbor> out;
   CHECK_THROWS_AS(tree.within_radius(Eigen::Vector3d(0, 0, 0), -1.0, out), invalid_argument);
   CHECK_THROWS_AS(tree.k_nearest(Eigen::Vector3d(0, 0, 0), -1, out), invalid_argument);

@@ -24,56 +24,14 @@
 #include "kinoplan/planners/rdt.hpp"
 #include "kinoplan/sim/integrators.hpp"
 #include "kinoplan/sim/simulate.hpp"
+#include "planner_test_support.hpp"
 
 namespace kp = kinoplan;
 using kinoplan::planners::LocalPlanner;
 using kinoplan::planners::PlannerOptions;
+using namespace planner_test;
 
 namespace {
-
-// Largest coordinate difference along the manifold (angles the short way round).
-template <class A, class B>
-double manifold_gap(const kp::Topology& topology, const A& a, const B& b) {
-  Eigen::VectorXd d(a.size());
-  topology.difference(a, b, d);
-  return d.cwiseAbs().maxCoeff();
-}
-
-// The systems of the scenarios used here; the planner is instantiated for these only (compile
-// time), and a scenario of another system fails the test.
-template <class S>
-constexpr bool tested_system = std::is_same_v<S, kp::systems::SimpleCar> ||
-                               std::is_same_v<S, kp::systems::DifferentialDrive> ||
-                               std::is_same_v<S, kp::systems::IntegratorChain<>>;
-
-[[noreturn]] void unsupported(const std::string& name) {
-  throw std::logic_error("scenario " + name + " has a system this test does not instantiate");
-}
-
-// Calls f(sys, checker) for a scenario of a tested system. (The else branch is a plain function:
-// GCC 12 exhausts memory on FAIL or a throw expression written out there.)
-template <class F>
-void with_checker(const kp::io::Scenario& scenario, F&& f) {
-  kp::io::visit_checker(scenario, [&](const auto& sys, const auto& checker) {
-    using S = std::decay_t<decltype(sys)>;
-    if constexpr (tested_system<S>)
-      f(sys, checker);
-    else
-      unsupported(scenario.name);
-  });
-}
-
-// A built-in scenario; "name/speeds" gives its simple car the speeds named ("bug_trap/reeds_shepp").
-kp::io::Scenario scenario_named(const std::string& spec) {
-  const auto slash = spec.find('/');
-  kp::io::Scenario scenario = kp::io::builtin_scenario(spec.substr(0, slash));
-  if (slash != std::string::npos) {
-    kp::systems::SimpleCarParameters p = std::get<kp::systems::SimpleCar>(scenario.system).parameters();
-    p.speeds = kp::systems::car_speeds(spec.substr(slash + 1));
-    scenario.system = kp::systems::SimpleCar(p);
-  }
-  return scenario;
-}
 
 // Runs rdt on a built-in scenario and calls check(scenario, sys, checker, x0, result).
 template <class F>
@@ -85,59 +43,6 @@ void plan_scenario(const std::string& name, const PlannerOptions& options, F&& c
     const auto result = kp::planners::rdt(sys, checker, x0, scenario.goal, scenario.bounds, options);
     check(scenario, sys, checker, x0, result);
   });
-}
-
-// The plan re-simulated here, independently: ends in X_G (or, for an approximate plan, where the
-// result says) and is valid; its actions lie in U and last multiples of h.
-template <class S, class Checker, class Result>
-void check_plan(const kp::io::Scenario& scenario, const S& sys, const Checker& checker,
-                const typename S::State& x0, const Result& result, double h) {
-  REQUIRE(result.solved);
-  for (const auto& segment : result.controls.segments()) {
-    REQUIRE(sys.action_set().contains(segment.action));
-    const double n = segment.duration / h;
-    REQUIRE(std::abs(n - std::round(n)) < 1e-9 * std::round(n));
-  }
-  kp::RK4 rk4;
-  const auto trajectory = kp::simulate(sys, x0, result.controls, rk4, h);
-  REQUIRE(checker.trajectory_valid(trajectory).valid);
-  REQUIRE(scenario.goal.contains(trajectory.final_state()) == result.exact);
-  REQUIRE(manifold_gap(sys.topology(), trajectory.final_state(), result.trajectory.final_state()) == 0.0);
-  REQUIRE(result.cost == Approx(result.controls.duration()).epsilon(1e-15));
-}
-
-// Every vertex is the integration of the actions from the root to it, and every swath point the
-// integration of its edge's action from the parent for k steps of h (to 1e-12).
-template <class S, class Result>
-void check_tree_consistency(const S& sys, const typename S::State& x0, const Result& result, double h) {
-  const auto& tree = result.tree;
-  REQUIRE(tree.states.size() == tree.parents.size());
-  REQUIRE(tree.swath_begin.size() == tree.states.size() + 1);
-  REQUIRE(manifold_gap(sys.topology(), tree.states[0], x0) == 0.0);
-  kp::RK4 rk4;
-  double worst = 0.0;
-  for (std::size_t v = 1; v < tree.states.size(); ++v) {
-    std::vector<std::size_t> path;
-    for (int w = static_cast<int>(v); w > 0; w = tree.parents[static_cast<std::size_t>(w)]) {
-      REQUIRE(tree.parents[static_cast<std::size_t>(w)] < static_cast<int>(tree.states.size()));
-      path.push_back(static_cast<std::size_t>(w));
-    }
-    kp::ActionTrajectoryOf<S> controls;
-    for (auto it = path.rbegin(); it != path.rend(); ++it) controls.append(tree.actions[*it], tree.durations[*it]);
-    const auto x = kp::simulate(sys, x0, controls, rk4, h).final_state();
-    worst = std::max(worst, manifold_gap(sys.topology(), x, tree.states[v]));
-    // Intermediate points of the edge into v, from the parent's (recomputed) state.
-    const auto& parent = tree.states[static_cast<std::size_t>(tree.parents[v])];
-    for (std::size_t j = tree.swath_begin[v]; j < tree.swath_begin[v + 1]; ++j) {
-      const double k = static_cast<double>(j - tree.swath_begin[v] + 1);
-      const auto xk = kp::advance(rk4, sys, typename S::State(parent), tree.actions[v], k * h, h);
-      worst = std::max(worst, manifold_gap(sys.topology(), xk, tree.swath[j]));
-    }
-    // The swath of v has one point per interior step.
-    const double steps = tree.durations[v] / h;
-    REQUIRE(tree.swath_begin[v + 1] - tree.swath_begin[v] == static_cast<std::size_t>(std::llround(steps)) - 1);
-  }
-  REQUIRE(worst <= 1e-12);
 }
 
 PlannerOptions test_options(std::uint64_t seed) {
@@ -158,7 +63,7 @@ TEST_CASE("RDT solves the built-in scenarios and every plan re-simulates into th
   // The Dubins car (forward only) in the bug trap (it must turn around inside the cavity) and in the
   // forest.
   for (const std::string name : {"empty", "bug_trap", "point_mass_polygons", "forest", "forest/dubins",
-                                 "narrow_corridor"}) {
+                                 "narrow_corridor", "second_order_car"}) {
     plan_scenario(name, options, [&](const auto& scenario, const auto& sys, const auto& checker, const auto& x0,
                                      const auto& result) {
       INFO(name << ": " << result.message << ", " << result.stats.iterations << " iterations, "
@@ -226,7 +131,7 @@ TEST_CASE("RDT with random controls solves the empty scenario", "[rdt]") {
 
 TEST_CASE("RDT with a random subset of the control grid per extension solves the point mass", "[rdt]") {
   PlannerOptions options = test_options(4);
-  options.max_candidates = 3;  // of the 9 grid controls
+  options.grid_candidates = 2;  // of the 9 grid controls
   options.random_controls = 1;
   plan_scenario("point_mass_polygons", options, [&](const auto& scenario, const auto& sys, const auto& checker,
                                                     const auto& x0, const auto& result) {
@@ -331,6 +236,7 @@ TEST_CASE("RDT refuses bad options and bad problems with clear messages", "[rdt]
     REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.primitive_duration = 0.01; })), Contains("multiple of step"));
     REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.random_controls = -1; })), Contains("rdt: random_controls"));
     REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.max_candidates = 0; })), Contains("rdt: max_candidates"));
+    REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.grid_candidates = 0; })), Contains("rdt: grid_candidates"));
     REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.obstacle_fraction = 0.0; })), Contains("rdt: obstacle_fraction"));
     REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.obstacle_fraction = 1.5; })), Contains("rdt: obstacle_fraction"));
     REQUIRE_NOTHROW(plan(with([](auto& o) { o.primitive_duration = 0.15; })));  // 3 steps, despite rounding

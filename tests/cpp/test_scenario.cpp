@@ -167,6 +167,8 @@ TEST_CASE("malformed scenario files give one clear error each") {
        "world.obstacles[1].vertices", "Polygon"},
       {"start in collision", {{R"("start": [1, 1, 0])", R"("start": [5, 2, 0])"}}, "start", "in collision"},
       {"start outside the bounds", {{R"("start": [1, 1, 0])", R"("start": [11, 1, 0])"}}, "start", "outside the bounds"},
+      {"goal outside the bounds", {{R"("center": [9, 1, 0])", R"("center": [9, 12, 0])"}}, "goal.center",
+       "outside the bounds"},
       {"unknown field", {{R"("time_limit": 2)", R"("time_limit": 2, "colour": "red")"}}, "colour", "unknown field"},
       {"unknown parameter", {{R"("max_turn_rate": 1.0)", R"("max_turn_rate": 1.0, "wheelbase": 2)"}},
        "system.parameters.wheelbase", "unknown field"},

@@ -11,6 +11,7 @@
 /// |--------------------|----------------------------------------------------------------------|
 /// | Unicycle           | disc of radius 0.25 (the model has no length; a unit-scale robot)    |
 /// | SimpleCar          | box from the rear axle forward: x in [0, 1.5 L], y in [-0.4 L, 0.4 L] |
+/// | SecondOrderCar     | the car box as for SimpleCar                                          |
 /// | DifferentialDrive  | disc of radius 1.2 * axle_length / 2 (wheels inside the body)         |
 /// | TrailerCar         | the car box as for SimpleCar; trailer i a box centred on its axle,    |
 /// |                    | 0.6 d_i long and 0.8 L wide                                           |
@@ -34,6 +35,7 @@
 #include "kinoplan/collision/shapes.hpp"
 #include "kinoplan/collision/world.hpp"
 #include "kinoplan/systems/lagrangian.hpp"
+#include "kinoplan/systems/phase_space.hpp"
 #include "kinoplan/systems/unicycle.hpp"
 #include "kinoplan/systems/wheeled.hpp"
 
@@ -63,6 +65,11 @@ inline Robot2D default_robot(const systems::Unicycle&) { return Robot2D::rigid(F
 
 /// The box x in [0, 1.5 L], |y| <= 0.4 L in the car frame (origin at the rear axle centre).
 inline Robot2D default_robot(const systems::SimpleCar& car) {
+  return Robot2D::rigid(default_robot_detail::car_body(car.parameters().wheelbase));
+}
+
+/// The car box of SimpleCar (the second-order car is the simple car with integrators).
+inline Robot2D default_robot(const systems::SecondOrderCar& car) {
   return Robot2D::rigid(default_robot_detail::car_body(car.parameters().wheelbase));
 }
 

@@ -39,6 +39,7 @@
 #include "kinoplan/systems/integrator_chain.hpp"
 #include "kinoplan/systems/lagrangian.hpp"
 #include "kinoplan/systems/newton_euler.hpp"
+#include "kinoplan/systems/phase_space.hpp"
 #include "kinoplan/systems/unicycle.hpp"
 #include "kinoplan/systems/wheeled.hpp"
 
@@ -71,7 +72,8 @@ private:
 /// "TwoLinkArm", "PlanarArm". Parameters are those of the Python constructors.
 using ScenarioSystem =
     std::variant<systems::Unicycle, systems::SimpleCar, systems::DifferentialDrive, systems::TrailerCar,
-                 systems::IntegratorChain<>, systems::RigidBody3D, systems::TwoLinkArm, systems::PlanarArm>;
+                 systems::IntegratorChain<>, systems::RigidBody3D, systems::TwoLinkArm, systems::PlanarArm,
+                 systems::SecondOrderCar>;
 
 /// The type name of a scenario system ("SimpleCar", ...).
 std::string system_type_name(const ScenarioSystem& system);
@@ -150,7 +152,9 @@ Scenario builtin_scenario(const std::string& name);
 
 /// Calls f(system, checker) with the concrete system type held by `system` and the validity
 /// checker that fits it: PlanarValidityChecker<S> over a 2-D world and a Robot2D,
-/// SpatialValidityChecker<S> over a 3-D world and a Body3D (RigidBody3D only). A rigid Robot2D on a
+/// SpatialValidityChecker<S> over a 3-D world and a Body3D (RigidBody3D only). Integrators of
+/// order 2 in dimension 2 (the point mass in the plane) are passed as the fixed-size
+/// IntegratorChain<2, 2>. A rigid Robot2D on a
 /// system whose configuration has only 2 coordinates (Integrators of dim 2: a point mass) is used as
 /// a translating one. The checker refers to the world, which must outlive it; f may copy it.
 /// Throws kinoplan::invalid_argument (naming `where`) for a combination that does not fit.
@@ -182,6 +186,21 @@ decltype(auto) visit_checker(const ScenarioSystem& system, const ScenarioWorld& 
             check::fail(where, "the robot reads " + std::to_string(planar.configuration_dim()) +
                                    " configuration coordinates, but " + system_type_name(system) + " has " +
                                    std::to_string(config_dim));
+          if constexpr (std::is_same_v<S, systems::IntegratorChain<>>) {
+            // The point mass in the plane (order 2, dimension 2) is common enough to get its
+            // fixed-size type: no heap vectors in the planners' integration loops.
+            if (sys.order() == 2 && sys.dim() == 2) {
+              using PointMass = systems::IntegratorChain<2, 2>;
+              const PointMass point_mass(2, 2, sys.action_set().upper()(0));
+              std::vector<std::function<double(const PointMass::State&)>> fixed_constraints;
+              for (auto& h : constraints)
+                fixed_constraints.emplace_back([h](const PointMass::State& x) { return h(State(x)); });
+              const collision::PlanarValidityChecker<PointMass> checker(*std::get<0>(world), std::move(planar),
+                                                                        point_mass, tolerance, std::move(bounds),
+                                                                        std::move(fixed_constraints));
+              return f(point_mass, checker);
+            }
+          }
           const collision::PlanarValidityChecker<S> checker(*std::get<0>(world), std::move(planar), sys, tolerance,
                                                             std::move(bounds), std::move(constraints));
           return f(sys, checker);

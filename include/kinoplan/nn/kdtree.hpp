@@ -215,6 +215,18 @@ public:
     for (int a = n; a >= 0; a = nodes_[static_cast<std::size_t>(a)].parent) --nodes_[static_cast<std::size_t>(a)].active;
   }
 
+  /// Makes point `id` active again (the inverse of deactivate). Idempotent.
+  void activate(int id) {
+    check_id(id, "KdTree::activate");
+    const int n = leaf_of_[static_cast<std::size_t>(id)];
+    Leaf& leaf = leaves_[static_cast<std::size_t>(nodes_[static_cast<std::size_t>(n)].leaf)];
+    std::uint8_t& flag = leaf.active[static_cast<std::size_t>(slot_of_[static_cast<std::size_t>(id)])];
+    if (flag) return;
+    flag = 1;
+    ++active_size_;
+    for (int a = n; a >= 0; a = nodes_[static_cast<std::size_t>(a)].parent) ++nodes_[static_cast<std::size_t>(a)].active;
+  }
+
   bool is_active(int id) const {
     check_id(id, "KdTree::is_active");
     const Leaf& leaf = leaf_of(id);

@@ -9,6 +9,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <string>
 #include <string_view>
@@ -31,6 +32,27 @@ enum class LocalPlanner {
   best_control,
   /// Apply one uniformly random control for Delta t (the planner name "rrt-random").
   random_control,
+};
+
+/// What a running planner reports to PlannerOptions::progress (about every progress_interval
+/// seconds, and once at the end with `finished` set).
+struct PlannerProgress {
+  std::uint64_t iterations = 0;  ///< samples drawn so far
+  std::uint64_t nodes = 0;       ///< vertices of the search graph
+  double time = 0.0;             ///< seconds since the planner started
+  double time_limit = 0.0;       ///< the option, for a progress bar
+  /// Cost of the best verified solution so far (+infinity before the first).
+  double best_cost = std::numeric_limits<double>::infinity();
+  /// Goal::distance of the state of the graph nearest X_G (0 once a solution is found).
+  double goal_distance = std::numeric_limits<double>::infinity();
+  bool finished = false;
+};
+
+/// One verified solution found by a planner: when (seconds since the start) and its cost. The
+/// anytime planners (SST, RRT*) record every improvement; the others their single solution.
+struct SolutionRecord {
+  double time = 0.0;
+  double cost = 0.0;
 };
 
 /// Options of the sampling-based planners. Every field is validated by `validate` (called by the
@@ -58,6 +80,11 @@ struct PlannerOptions {
   /// when more are untried, a random subset of this size is (a grid over a 6-D action box has 729
   /// elements). The default leaves small U_d (cars: 6, differential drive: 4) whole.
   int max_candidates = 32;
+  /// When U has no U_d (the candidates are the grid of the box U, e.g. 3^6 = 729 controls for six
+  /// thrusters), this many of the untried grid controls, drawn at random, are applied per
+  /// extension (> 0). Measured (kinoplan-bench plan): trying all of a large grid costs more than
+  /// the better extension gains; 3 halved the point mass's and the spacecraft's planning times.
+  int grid_candidates = 3;
   /// Random controls tried in addition to U_d per extension (best_control only; >= 0). They are
   /// fresh each time, so a point never runs out of primitives when this is positive.
   int random_controls = 0;
@@ -69,6 +96,40 @@ struct PlannerOptions {
   /// trajectory may even be clipped early to avoid overshooting alpha(i)"); candidates are then
   /// ranked by the nearest state along them instead of their end state.
   bool clip_at_sample = true;
+  /// Called by the planner's thread about every `progress_interval` seconds and once when it
+  /// returns (for progress bars; may be empty). It must not throw.
+  std::function<void(const PlannerProgress&)> progress;
+  /// Seconds between two progress reports (> 0).
+  double progress_interval = 0.1;
+  /// Called by the planner's thread with each verified solution (an anytime planner: each
+  /// improvement) as it is found (may be empty). It must not throw.
+  std::function<void(const SolutionRecord&)> on_solution;
+  /// SST (sst.hpp): delta_BN > 0, the radius of the best-near selection among the active nodes
+  /// (topology metric; OMPL's default 0.2).
+  double selection_radius = 0.2;
+  /// SST: delta_s > 0, the radius of the witness set's regions, within which only the node of
+  /// least cost-to-come stays active (topology metric; OMPL's default 0.1).
+  double pruning_radius = 0.1;
+  /// Anytime planners (SST, rrt*-steer): return at the first verified solution instead of
+  /// improving it until the time or iteration limit.
+  bool stop_at_first_solution = false;
+  /// Steering planners (steer.hpp): an edge toward a sample is cut after this duration (> 0; the
+  /// step size eta of RRT and RRT*; +infinity connects all the way). PRM: longer edges are not
+  /// tried.
+  double max_edge_duration = std::numeric_limits<double>::infinity();
+  /// EST (est.hpp): edge length of the cells of the density grid over the projection of the
+  /// state (> 0), or 0 for 1/20 of each projected coordinate's sample range.
+  double density_cell_size = 0.0;
+  /// Bidirectional RDT ("birrt"): a point of one tree within this distance (topology metric, > 0)
+  /// of a point of the other is a connection; the gap is closed by concatenating the action
+  /// trajectories and re-simulating from x_I (Section 14.3.4).
+  double connection_tolerance = 0.1;
+  /// Resolution-complete RDT ("rrt-rc"): iterations spent in one discrete-time model before the
+  /// zig-zag of Figure 14.7 moves to the next (> 0).
+  std::uint64_t resolution_iterations = 250;
+  /// Resolution-complete RDT: the number of discrete-time models (>= 1): model k has Delta t / 2^k
+  /// (at least one step h) and, for an infinite U, a grid of 2^k + 1 values per coordinate of U.
+  int max_models = 6;
 
   /// The number of integration steps in a primitive, Delta t / h.
   int primitive_steps() const { return static_cast<int>(std::llround(primitive_duration / step)); }
@@ -92,12 +153,29 @@ struct PlannerOptions {
       check::fail(where, "primitive_duration / step = " + check::format_number(n) + " steps is too many");
     if (max_candidates < 1)
       check::fail(where, "max_candidates must be positive, got " + std::to_string(max_candidates));
+    if (grid_candidates < 1)
+      check::fail(where, "grid_candidates must be positive, got " + std::to_string(grid_candidates));
     if (random_controls < 0)
       check::fail(where, "random_controls must be non-negative, got " + std::to_string(random_controls));
     if (random_controls > 1000)
       check::fail(where, "random_controls must be at most 1000, got " + std::to_string(random_controls));
     if (std::isnan(obstacle_fraction) || !(obstacle_fraction > 0.0) || obstacle_fraction > 1.0)
       check::fail(where, "obstacle_fraction must lie in (0, 1], got " + check::format_number(obstacle_fraction));
+    check::positive(progress_interval, where, "progress_interval");
+    check::positive(connection_tolerance, where, "connection_tolerance");
+    if (resolution_iterations == 0) check::fail(where, "resolution_iterations must be positive, got 0");
+    if (max_models < 1 || max_models > 16)
+      check::fail(where, "max_models must lie in [1, 16], got " + std::to_string(max_models));
+    if (std::isnan(max_edge_duration) || !(max_edge_duration > 0.0))
+      check::fail(where, "max_edge_duration must be positive (may be +infinity), got " +
+                             check::format_number(max_edge_duration));
+    if (!std::isfinite(selection_radius) || !(selection_radius > 0.0))
+      check::fail(where, "selection_radius must be positive and finite, got " + check::format_number(selection_radius));
+    if (!std::isfinite(pruning_radius) || !(pruning_radius > 0.0))
+      check::fail(where, "pruning_radius must be positive and finite, got " + check::format_number(pruning_radius));
+    if (!std::isfinite(density_cell_size) || density_cell_size < 0.0)
+      check::fail(where, "density_cell_size must be finite and non-negative (0: automatic), got " +
+                             check::format_number(density_cell_size));
     if (local_planner != LocalPlanner::best_control && local_planner != LocalPlanner::random_control)
       check::fail(where, "local_planner is not a LocalPlanner value");
   }
@@ -158,6 +236,9 @@ struct PlanResult {
   double goal_distance = std::numeric_limits<double>::infinity();
   PlannerStats stats;
   PlanTree<State, typename S::Action> tree;
+  /// Every verified solution in the order found (time, cost): one for the RDT; the improving
+  /// sequence for anytime planners. The last is the returned plan.
+  std::vector<SolutionRecord> solutions;
   /// Why the planner stopped: "goal reached", "time limit", "iteration limit", "cancelled",
   /// "no extensible point left", or a verification failure.
   std::string message;
@@ -182,6 +263,40 @@ inline Topology sample_topology(const Topology& system, const collision::StateBo
   }
   return out;
 }
+
+/// Calls PlannerOptions::progress at most every progress_interval seconds (`report`) and once at
+/// the end (`finish`). Shared by the planners so that they all report alike.
+class ProgressReporter {
+public:
+  explicit ProgressReporter(const PlannerOptions& options) : options_(options) {}
+
+  /// `time`: seconds since the start of planning.
+  void report(double time, std::uint64_t iterations, std::uint64_t nodes, double best_cost, double goal_distance) {
+    if (!options_.progress || time < next_) return;
+    next_ = time + options_.progress_interval;
+    options_.progress(make(time, iterations, nodes, best_cost, goal_distance, false));
+  }
+  void finish(double time, std::uint64_t iterations, std::uint64_t nodes, double best_cost, double goal_distance) {
+    if (options_.progress) options_.progress(make(time, iterations, nodes, best_cost, goal_distance, true));
+  }
+
+private:
+  PlannerProgress make(double time, std::uint64_t iterations, std::uint64_t nodes, double best_cost,
+                       double goal_distance, bool finished) const {
+    PlannerProgress p;
+    p.iterations = iterations;
+    p.nodes = nodes;
+    p.time = time;
+    p.time_limit = options_.time_limit;
+    p.best_cost = best_cost;
+    p.goal_distance = goal_distance;
+    p.finished = finished;
+    return p;
+  }
+
+  const PlannerOptions& options_;
+  double next_ = 0.0;
+};
 
 }  // namespace detail
 }  // namespace kinoplan::planners

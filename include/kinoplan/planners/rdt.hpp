@@ -19,7 +19,7 @@
 ///   random control ("rrt-random"). The candidates are U_d (action_set().discrete()) when the
 ///   system offers one, else the grid {lower, middle, upper} of each coordinate of the box U (the
 ///   allowed values of a restricted coordinate, e.g. Reeds-Shepp speeds, instead), at most
-///   `max_candidates` of them per extension (a random subset of the untried ones when there are
+///   `max_candidates` of U_d or `grid_candidates` of the grid per extension (a random subset of the untried ones when there are
 ///   more), plus `random_controls` random controls. A candidate of that fixed set is never applied twice from
 ///   the same point (Section 14.4.3), including the action of the edge through an intermediate
 ///   point (it would retrace the edge); a point with nothing left to try leaves the search.
@@ -60,79 +60,14 @@
 #include "kinoplan/core/topology.hpp"
 #include "kinoplan/core/trajectory.hpp"
 #include "kinoplan/planners/common.hpp"
+#include "kinoplan/planners/extend.hpp"
 #include "kinoplan/planners/tree.hpp"
+#include "kinoplan/planners/verify.hpp"
 #include "kinoplan/sim/integrators.hpp"
 #include "kinoplan/sim/simulate.hpp"
 
 namespace kinoplan::planners {
 namespace detail {
-
-/// The fixed candidate controls of the best-control LPM: U_d when the action set has one, else
-/// the grid of the box (lower, middle, upper per coordinate, or the allowed values of a
-/// restricted coordinate). Throws (naming `where`) when the box is unbounded and there is no U_d.
-template <class Action, class Set>
-std::vector<Action> candidate_controls(const Set& set, std::string_view where) {
-  // (The set's Action may differ from the system's in its storage bound: copy element-wise.)
-  if (!set.discrete().empty()) return std::vector<Action>(set.discrete().begin(), set.discrete().end());
-  const int m = set.dim();
-  std::vector<std::vector<double>> axis(static_cast<std::size_t>(m));
-  for (int i = 0; i < m; ++i) {
-    std::vector<double>& a = axis[static_cast<std::size_t>(i)];
-    if (!set.values(i).empty()) {
-      a = set.values(i);
-      continue;
-    }
-    const double lo = set.lower()(i), hi = set.upper()(i);
-    if (!std::isfinite(lo) || !std::isfinite(hi))
-      check::fail(where, "the action set has no U_d and coordinate " + std::to_string(i) +
-                             " of its box is unbounded; a grid of controls needs finite bounds");
-    a.push_back(lo);
-    if (hi > lo) {
-      if (0.5 * (lo + hi) > lo && 0.5 * (lo + hi) < hi) a.push_back(0.5 * (lo + hi));
-      a.push_back(hi);
-    }
-  }
-  std::size_t total = 1;
-  for (const auto& a : axis) {
-    total *= a.size();
-    if (total > 100000) check::fail(where, "the grid of controls has more than 100000 elements; give U_d");
-  }
-  std::vector<Action> out;
-  out.reserve(total);
-  std::vector<std::size_t> digit(static_cast<std::size_t>(m), 0);
-  for (std::size_t n = 0; n < total; ++n) {
-    Action u = zero_vector<Action>(m);
-    for (int i = 0; i < m; ++i) u(i) = axis[static_cast<std::size_t>(i)][digit[static_cast<std::size_t>(i)]];
-    out.push_back(u);
-    for (int i = 0; i < m; ++i) {  // odometer increment
-      if (++digit[static_cast<std::size_t>(i)] < axis[static_cast<std::size_t>(i)].size()) break;
-      digit[static_cast<std::size_t>(i)] = 0;
-    }
-  }
-  return out;
-}
-
-/// A uniformly random element of U: of U_d when U is finite, else uniform in the box with each
-/// restricted coordinate drawn among its allowed values. Requires finite bounds (checked by
-/// the planner before).
-template <class Action, class Set, class Uniform>
-Action random_control(const Set& set, Uniform&& uniform) {
-  const auto pick = [&](std::size_t n) {
-    return std::min(n - 1, static_cast<std::size_t>(uniform() * static_cast<double>(n)));
-  };
-  if (set.is_finite()) return Action(set.discrete()[pick(set.discrete().size())]);
-  Action u = zero_vector<Action>(set.dim());
-  for (int i = 0; i < set.dim(); ++i) {
-    const auto& values = set.values(i);
-    if (!values.empty()) {
-      u(i) = values[pick(values.size())];
-    } else {
-      const double lo = set.lower()(i), hi = set.upper()(i);
-      u(i) = std::min(hi, lo + uniform() * (hi - lo));
-    }
-  }
-  return u;
-}
 
 /// A state drawn inside X_G (for the goal bias): for a box, each coordinate uniform within its
 /// tolerance of the centre (an infinite tolerance: uniform over the sample range); for a ball,
@@ -203,260 +138,206 @@ State sample_goal(const Goal& goal, Sampler& sampler) {
   return x;
 }
 
-/// The planner state of one rdt() run.
+/// The checks shared by the RDT planners: options, start (dimension, finite, valid), goal
+/// dimension. Returns x_I normalised.
+template <System S, class Checker>
+typename S::State checked_start(const S& sys, const Checker& checker, const typename S::State& start, const Goal& goal,
+                                const PlannerOptions& options, const char* where) {
+  options.validate(where);
+  check::dimension(start.size(), sys.state_dim(), where, "start");
+  check::finite(start, where, "start");
+  check::dimension(goal.dim(), sys.state_dim(), where, "goal");
+  typename S::State x0 = start;
+  sys.topology().normalize(x0);
+  if (!checker.is_valid(x0))
+    check::fail(where, "start is not valid (in collision, outside the bounds or violating a phase constraint)");
+  if (options.local_planner == LocalPlanner::random_control || options.random_controls > 0)
+    require_random_controls(sys.action_set(), where);
+  return x0;
+}
+
+/// A discrete-time model of the RDT: the fixed candidate controls, the primitive length in steps
+/// of h, and how many untried candidates are applied per extension.
+template <class Action>
+struct DiscreteTimeModel {
+  std::vector<Action> fixed;
+  int steps = 1;
+  int per_extension = 1;
+};
+
+/// The discrete-time model k of the resolution-complete RDT (Figure 14.7): Delta t_k = Delta t /
+/// 2^k (at least one step h) and U_d,k = the LPM's candidates for k = 0 (U_d, max_candidates per
+/// extension; or the 3-value grid of U, grid_candidates per extension), a grid of 2^k + 1 values
+/// per unrestricted coordinate of U for k >= 1 (U_d itself when U is finite; grid_candidates).
+template <System S>
+DiscreteTimeModel<typename S::Action> discrete_time_model(const S& sys, const PlannerOptions& options, int k,
+                                                           const char* where) {
+  using Action = typename S::Action;
+  const int steps = std::max(1, static_cast<int>(std::llround(std::ldexp(options.primitive_steps(), -k))));
+  if (options.local_planner != LocalPlanner::best_control) return {std::vector<Action>{}, steps, 1};
+  const auto& set = sys.action_set();
+  if (!set.discrete().empty() && (k == 0 || set.is_finite()))
+    return {candidate_controls<Action>(set, where), steps, options.max_candidates};
+  return {control_grid<Action>(set, k == 0 ? 3 : (1 << k) + 1, where), steps, options.grid_candidates};
+}
+
+/// A TreeExtender rooted at `root` with the discrete-time model 0 of `sys` (for the backward tree
+/// of the bidirectional RDT, sys is the ReversedSystem: the same action set).
+template <System S, class Checker>
+TreeExtender<S, Checker> make_extender(const S& sys, const Checker& checker, const typename S::State& root,
+                                       const PlannerOptions& options, RandomSampler<typename S::State>& random,
+                                       PlannerStats& stats, const char* where) {
+  auto model = discrete_time_model(sys, options, 0, where);
+  return TreeExtender<S, Checker>(sys, checker, root, options, random, stats, std::move(model.fixed), model.steps,
+                                  model.per_extension);
+}
+
+/// Bookkeeping of the RDT runs: clock, limits, statistics, progress, and the point of the
+/// forward tree nearest X_G (for an approximate plan).
+template <System S>
+class RunClock {
+public:
+  using Clock = std::chrono::steady_clock;
+  explicit RunClock(const PlannerOptions& options) : options_(options), start_(Clock::now()), progress_(options_) {}
+
+  double elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+  Clock::time_point start() const { return start_; }
+
+  /// Why the loop must stop now ("" to go on); reports progress.
+  const char* stop_reason(const PlannerStats& stats, std::uint64_t nodes, double goal_distance) {
+    if (stats.iterations >= options_.max_iterations) return "iteration limit";
+    if (options_.cancel && options_.cancel->load(std::memory_order_relaxed)) return "cancelled";
+    const double now = elapsed();
+    if (now >= options_.time_limit) return "time limit";
+    progress_.report(now, stats.iterations, nodes, std::numeric_limits<double>::infinity(), goal_distance);
+    return "";
+  }
+
+  void finish(PlanResult<S>& result, PlannerStats& stats, double goal_distance) {
+    stats.time = elapsed();
+    result.stats = stats;
+    result.time = stats.time;
+    progress_.finish(stats.time, stats.iterations, stats.nodes,
+                     result.exact ? result.cost : std::numeric_limits<double>::infinity(),
+                     result.solved ? result.goal_distance : goal_distance);
+  }
+
+private:
+  const PlannerOptions& options_;
+  Clock::time_point start_;
+  ProgressReporter progress_;
+};
+
+/// The plan from the root of `tree` to vertex v as (action, steps) edges, root first.
+template <class Tree>
+auto edges_to(const Tree& tree, int v) {
+  std::vector<std::pair<typename std::decay_t<decltype(tree.vertex(0).action)>, int>> edges;
+  const std::vector<int> path = tree.path_to(v);
+  for (std::size_t j = 1; j < path.size(); ++j) edges.emplace_back(tree.vertex(path[j]).action, tree.vertex(path[j]).steps);
+  return edges;
+}
+
+/// One run of the RDT of Figure 14.19, or of the resolution-complete RDT when `refine` (the
+/// zig-zag of Figure 14.7 over the discrete-time models of discrete_time_model).
 template <System S, class Checker>
 class RdtRun {
 public:
   using State = typename S::State;
   using Action = typename S::Action;
-  using Clock = std::chrono::steady_clock;
-  static constexpr const char* where = "rdt";
 
-  RdtRun(const S& sys, const Checker& checker, const State& start, const Goal& goal,
-         const collision::StateBounds& sample_bounds, const PlannerOptions& options)
-      : sys_(sys), checker_(checker), goal_(goal), options_(options), start_time_(Clock::now()),
-        topology_(sys.topology()),
+  RdtRun(const S& sys, const Checker& checker, const State& x0, const Goal& goal,
+         const collision::StateBounds& sample_bounds, const PlannerOptions& options, bool refine, const char* where)
+      : sys_(sys), checker_(checker), goal_(goal), options_(options), where_(where), refine_(refine), clock_(options_),
         sampler_(sample_topology(sys.topology(), sample_bounds, where), options.seed),
-        tree_(sys.topology(), normalized(sys, start), zero_vector<Action>(sys.action_dim()), options.step) {
-    steps_ = options.primitive_steps();
-    if (options.local_planner == LocalPlanner::best_control)
-      fixed_ = candidate_controls<Action>(sys.action_set(), where);
-    const bool needs_random = options.local_planner == LocalPlanner::random_control || options.random_controls > 0;
-    if (needs_random && !sys.action_set().is_finite())
-      for (int i = 0; i < sys.action_dim(); ++i)
-        if (sys.action_set().values(i).empty() &&
-            !(std::isfinite(sys.action_set().lower()(i)) && std::isfinite(sys.action_set().upper()(i))))
-          check::fail(where, "random controls need a bounded action set, coordinate " + std::to_string(i) +
-                                 " is unbounded");
-    words_ = (fixed_.size() + 63) / 64;
-    const std::size_t slots =
-        options.local_planner == LocalPlanner::best_control
-            ? std::min(fixed_.size(), static_cast<std::size_t>(options.max_candidates)) +
-                  static_cast<std::size_t>(options.random_controls)
-            : 1;
-    untried_.resize(fixed_.size());
-    candidates_.resize(slots);
-    order_.resize(slots);
-    buffer_.assign(slots * static_cast<std::size_t>(steps_ + 1), zero_vector<State>(sys.state_dim()));
-    tried_.assign(words_, 0);  // the root
-    best_point_ = 0;
-    best_distance_ = goal_.distance(tree_.point(0));
+        grower_(make_extender(sys, checker, x0, options_, sampler_, stats_, where)) {
+    best_distance_ = goal_.distance(grower_.tree().point(0));
   }
 
   PlanResult<S> run() {
     PlanResult<S> result;
-    bool done = goal_.contains(tree_.point(0)) && accept(0, result);
+    auto& tree = grower_.tree();
+    bool done = goal_.contains(tree.point(0)) && accept(0, result);
     std::string why = done ? "goal reached" : "";
+    const auto in_goal = [this](const State& x) { return goal_.contains(x); };
     while (!done) {
-      if (stats_.iterations >= options_.max_iterations) {
-        why = "iteration limit";
-        break;
-      }
-      if (options_.cancel && options_.cancel->load(std::memory_order_relaxed)) {
-        why = "cancelled";
-        break;
-      }
-      if (std::chrono::duration<double>(Clock::now() - start_time_).count() >= options_.time_limit) {
-        why = "time limit";
-        break;
-      }
+      why = clock_.stop_reason(stats_, static_cast<std::uint64_t>(tree.vertex_count()), best_distance_);
+      if (!why.empty()) break;
+      if (refine_) next_model();
       ++stats_.iterations;
       // alpha(i): goal-biased dense random sequence.
       const State alpha = options_.goal_bias > 0.0 && sampler_.uniform() < options_.goal_bias
                               ? sample_goal<State>(goal_, sampler_)
                               : sampler_.sample();
-      const nn::Neighbor near = tree_.nearest(alpha);  // Figure 14.19, line 3
+      const nn::Neighbor near = tree.nearest(alpha);  // Figure 14.19, line 3
       if (near.id < 0) {
+        if (refine_ && grower_.model_count() > 1) continue;  // other models may have primitives left
         why = "no extensible point left";
         break;
       }
-      const int goal_vertex = extend(near.id, alpha);  // lines 4-6
+      const auto ext = grower_.extend(near.id, alpha, in_goal);  // lines 4-6
+      track_nearest(ext);
       // Section 14.3.4 step 5: a solution is declared only once the simulator confirms it.
-      if (goal_vertex >= 0) {
-        done = accept(goal_vertex, result);
+      if (ext.stopped) {
+        done = accept(ext.vertex, result);
         if (done) why = "goal reached";
         else ++stats_.rejected_solutions;
       }
     }
     if (!done) approximate(result, why);
     result.message = why;
-    stats_.nodes = static_cast<std::uint64_t>(tree_.vertex_count());
-    stats_.swath_points = static_cast<std::uint64_t>(tree_.point_count() - tree_.vertex_count());
-    stats_.splits = tree_.splits();
-    result.tree = tree_.export_tree();
-    stats_.time = std::chrono::duration<double>(Clock::now() - start_time_).count();
-    result.stats = stats_;
-    result.time = stats_.time;
+    stats_.nodes = static_cast<std::uint64_t>(tree.vertex_count());
+    stats_.swath_points = static_cast<std::uint64_t>(tree.point_count() - tree.vertex_count());
+    stats_.splits = tree.splits();
+    result.tree = tree.export_tree();
+    clock_.finish(result, stats_, best_distance_);
     return result;
   }
 
 private:
-  struct Candidate {
-    Action action;
-    int control;  // index into fixed_, -1 for a random control
-    int steps;    // steps to keep (clipped)
-    double score;
-  };
-
-  static State normalized(const S& sys, State x) {
-    sys.topology().normalize(x);
-    return x;
-  }
-
-  bool tried(int point, int control) const {
-    return (tried_[static_cast<std::size_t>(point) * words_ + static_cast<std::size_t>(control) / 64] >>
-            (static_cast<unsigned>(control) % 64)) & 1u;
-  }
-  void mark_tried(int point, int control) {
-    tried_[static_cast<std::size_t>(point) * words_ + static_cast<std::size_t>(control) / 64] |=
-        std::uint64_t{1} << (static_cast<unsigned>(control) % 64);
-  }
-  bool exhausted(int point) const {
-    if (options_.local_planner != LocalPlanner::best_control || options_.random_controls > 0) return false;
-    for (std::size_t j = 0; j < fixed_.size(); ++j)
-      if (!tried(point, static_cast<int>(j))) return false;
-    return true;
-  }
-
-  // The LPM from point `pid` toward alpha, then the insertion. Returns the new vertex when it
-  // reached X_G, else -1.
-  int extend(int pid, const State& alpha) {
-    const State xn = tree_.point(pid);
-    std::size_t count = 0;
-    if (options_.local_planner == LocalPlanner::best_control) {
-      std::size_t untried = 0;
-      for (std::size_t j = 0; j < fixed_.size(); ++j)
-        if (!tried(pid, static_cast<int>(j))) untried_[untried++] = static_cast<int>(j);
-      // More than max_candidates: a uniformly random subset (partial Fisher-Yates shuffle).
-      const std::size_t take = std::min(untried, static_cast<std::size_t>(options_.max_candidates));
-      if (take < untried)
-        for (std::size_t i = 0; i < take; ++i) {
-          const std::size_t left = untried - i;
-          const auto offset = static_cast<std::size_t>(sampler_.uniform() * static_cast<double>(left));
-          const std::size_t j = i + std::min(left - 1, offset);
-          std::swap(untried_[i], untried_[j]);
-        }
-      for (std::size_t i = 0; i < take; ++i)
-        candidates_[count++] = {fixed_[static_cast<std::size_t>(untried_[i])], untried_[i], 0, 0.0};
-      for (int r = 0; r < options_.random_controls; ++r)
-        candidates_[count++] = {random_control<Action>(sys_.action_set(), uniform()), -1, 0, 0.0};
-    } else {
-      candidates_[count++] = {random_control<Action>(sys_.action_set(), uniform()), -1, 0, 0.0};
+  // The zig-zag of Figure 14.7: the models 0 .. top are swept up and down,
+  // `resolution_iterations` iterations per visit, and each bounce at model 0 raises top by one
+  // (up to max_models - 1): 0, 1, 0, 1, 2, 1, 0, 1, 2, 3, 2, ...
+  void next_model() {
+    if (++spent_ < options_.resolution_iterations) return;
+    spent_ = 0;
+    int k = grower_.model() + direction_;
+    if (k < 0) {
+      top_ = std::min(top_ + 1, options_.max_models - 1);
+      direction_ = 1;
+      k = std::min(1, top_);
+    } else if (k > top_) {
+      direction_ = -1;
+      k = std::max(0, top_ - 1);
     }
-    if (count == 0) {
-      tree_.deactivate(pid);
-      return -1;
+    while (k >= grower_.model_count()) {
+      auto model = discrete_time_model(sys_, options_, grower_.model_count(), where_);
+      grower_.add_model(std::move(model.fixed), model.steps, model.per_extension);
     }
-    // Apply each candidate for Delta t (no collision checking yet) and score it by rho to alpha.
-    RK4 integrator;
-    const double duration = steps_ * options_.step;
-    for (std::size_t c = 0; c < count; ++c) {
-      State* path = &buffer_[c * static_cast<std::size_t>(steps_ + 1)];
-      path[0] = xn;
-      integrator.integrate(sys_, xn, candidates_[c].action, duration, steps_,
-                           [path](int k, const State& xk) { path[k] = xk; });
-      stats_.propagations += static_cast<std::uint64_t>(steps_);
-      Candidate& cand = candidates_[c];
-      if (options_.clip_at_sample) {
-        cand.score = std::numeric_limits<double>::infinity();
-        for (int k = 1; k <= steps_; ++k) {
-          const double d = topology_.distance(path[k], alpha);
-          if (d < cand.score) {
-            cand.score = d;
-            cand.steps = k;
-          }
-        }
-      } else {
-        cand.score = topology_.distance(path[steps_], alpha);
-        cand.steps = steps_;
+    if (k != grower_.model()) grower_.use_model(k);
+  }
+
+  template <class Extension>
+  void track_nearest(const Extension& ext) {
+    for (int id = ext.first_point; id < ext.end_point; ++id) {
+      const double d = goal_.distance(grower_.tree().point(id));
+      if (d < best_distance_) {
+        best_distance_ = d;
+        best_point_ = id;
       }
-      order_[c] = c;
     }
-    // Best first; ties keep the candidate order (deterministic). Insertion sort: a handful of
-    // candidates, and std::stable_sort may allocate.
-    for (std::size_t i = 1; i < count; ++i)
-      for (std::size_t j = i; j > 0 && candidates_[order_[j - 1]].score > candidates_[order_[j]].score; --j)
-        std::swap(order_[j - 1], order_[j]);
-    int result = -1;
-    for (std::size_t o = 0; o < count; ++o) {
-      const Candidate& cand = candidates_[order_[o]];
-      const State* path = &buffer_[order_[o] * static_cast<std::size_t>(steps_ + 1)];
-      if (cand.control >= 0) mark_tried(pid, cand.control);
-      // Violation-free prefix, step by step, cut at the first state in X_G.
-      int free = 0;
-      bool reached = false;
-      for (int k = 1; k <= cand.steps; ++k) {
-        ++stats_.collision_checks;
-        if (!checker_.segment_valid(path[k - 1], path[k])) break;
-        free = k;
-        if (goal_.contains(path[k])) {
-          reached = true;
-          break;
-        }
-      }
-      if (free == 0) continue;  // the first step already collides: try the next candidate
-      int kept = free;
-      if (!reached && free < cand.steps)  // ran into X_obs: keep only part of the way (L2358)
-        kept = std::max(1, static_cast<int>(std::floor(options_.obstacle_fraction * free)));
-      const int parent = tree_.make_vertex(pid);  // splits the edge through x_n (Figure 14.20)
-      const int first_new = tree_.point_count();
-      const int v = tree_.add_edge(parent, cand.action, cand.control, path, kept);
-      // Tried-masks of the new points: an intermediate point must not retrace its own edge.
-      tried_.resize(static_cast<std::size_t>(tree_.point_count()) * words_, 0);
-      for (int id = first_new; id < tree_.point_count(); ++id) {
-        if (cand.control >= 0 && tree_.vertex_of(id) < 0) mark_tried(id, cand.control);
-        const double d = goal_.distance(tree_.point(id));
-        if (d < best_distance_) {
-          best_distance_ = d;
-          best_point_ = id;
-        }
-      }
-      if (reached) result = v;
-      break;
-    }
-    if (exhausted(pid)) tree_.deactivate(pid);
-    return result;
-  }
-
-  auto uniform() {
-    return [this] { return sampler_.uniform(); };
-  }
-
-  // The plan root -> v: the action trajectory (consecutive equal actions merged), re-simulated
-  // from x_I with the planner's integrator and step, and re-checked. Returns whether the
-  // re-simulated trajectory is valid; `in_goal` tells whether it ends in X_G.
-  bool build_plan(int v, PlanResult<S>& plan, bool& in_goal) const {
-    const std::vector<int> path = tree_.path_to(v);
-    std::vector<std::pair<Action, int>> merged;
-    for (std::size_t j = 1; j < path.size(); ++j) {
-      const auto& w = tree_.vertex(path[j]);
-      if (!merged.empty() && merged.back().first == w.action) merged.back().second += w.steps;
-      else merged.emplace_back(w.action, w.steps);
-    }
-    plan.controls = ActionTrajectoryOf<S>();
-    for (const auto& [u, n] : merged) plan.controls.append(u, n * options_.step);
-    RK4 integrator;
-    plan.trajectory = simulate(sys_, tree_.point(0), plan.controls, integrator, options_.step);
-    const State& final_state = plan.trajectory.final_state();
-    in_goal = goal_.contains(final_state);
-    plan.goal_distance = goal_.distance(final_state);
-    plan.cost = plan.controls.duration();
-    return checker_.trajectory_valid(plan.trajectory).valid;
   }
 
   // Accepts vertex v (found in X_G) as the solution if its re-simulated plan is valid and ends
   // in X_G. The re-simulation can differ from the tree's states by rounding (the step of a
   // segment of n steps is (n h) / n), so a state on the boundary of X_G may fall outside; the
   // search then goes on.
-  bool accept(int v, PlanResult<S>& result) const {
+  bool accept(int v, PlanResult<S>& result) {
     PlanResult<S> plan;
     bool in_goal = false;
-    if (!build_plan(v, plan, in_goal) || !in_goal) return false;
-    result.controls = std::move(plan.controls);
-    result.trajectory = std::move(plan.trajectory);
-    result.goal_distance = plan.goal_distance;
-    result.cost = plan.cost;
-    result.solved = result.exact = true;
+    const auto& tree = grower_.tree();
+    if (!verify_plan(sys_, checker_, goal_, tree.point(0), edges_to(tree, v), options_.step, plan, in_goal) || !in_goal)
+      return false;
+    record_solution(result, std::move(plan), clock_.start(), options_);  // verify.hpp
     return true;
   }
 
@@ -464,10 +345,10 @@ private:
   // is not the root.
   void approximate(PlanResult<S>& result, std::string& why) {
     if (best_point_ == 0) return;
-    const int end = tree_.make_vertex(best_point_);
+    auto& tree = grower_.tree();
+    const int end = tree.make_vertex(best_point_);
     bool in_goal = false;
-    const bool valid = build_plan(end, result, in_goal);
-    if (valid) {
+    if (verify_plan(sys_, checker_, goal_, tree.point(0), edges_to(tree, end), options_.step, result, in_goal)) {
       result.solved = true;
       result.exact = in_goal;
     } else {
@@ -479,21 +360,208 @@ private:
   const Checker& checker_;
   const Goal& goal_;
   PlannerOptions options_;
-  Clock::time_point start_time_;
-  Topology topology_;
+  const char* where_;
+  bool refine_;
+  PlannerStats stats_;
+  RunClock<S> clock_;
   RandomSampler<State> sampler_;
-  SearchTree<State, Action> tree_;
-  int steps_ = 1;
-  std::vector<Action> fixed_;
-  std::size_t words_ = 0;
-  std::vector<std::uint64_t> tried_;  // words_ per point: fixed candidates already applied from it
-  std::vector<Candidate> candidates_;
-  std::vector<std::size_t> order_;
-  std::vector<int> untried_;  // scratch: indices of the untried fixed candidates
-  std::vector<State> buffer_;  // (steps + 1) states per candidate
+  TreeExtender<S, Checker> grower_;
   int best_point_ = 0;
   double best_distance_ = std::numeric_limits<double>::infinity();
+  std::uint64_t spent_ = 0;  // iterations in the current model (refine)
+  int top_ = 0;              // the highest model of the current sweep
+  int direction_ = -1;       // the first move bounces at model 0 and goes up
+};
+
+/// One run of the bidirectional RDT (Section 14.3.4, Figure 14.11d; the balanced bidirectional
+/// RDT of Figure 5.24 with differential constraints): a forward tree from x_I and a backward tree
+/// from a state of X_G grown by reverse-time simulation (14.20). In each iteration the smaller
+/// tree is extended toward alpha(i) and the other toward the new state. A point of one tree within
+/// connection_tolerance of a point of the other is a connection: the gap between them is closed
+/// by concatenating the forward tree's action trajectory to the point with the backward tree's
+/// from its point to X_G (shifted in time), and the whole is re-simulated from x_I; it is accepted
+/// only if the re-simulated trajectory is violation-free and ends in X_G ("if there is a gap, the
+/// new state trajectory must be checked using the system simulator", Section 14.3.4). The forward
+/// tree also stops in X_G on its own, as in the RDT.
+template <System S, class Checker>
+class BiRdtRun {
+public:
+  using State = typename S::State;
+  using Action = typename S::Action;
+  static constexpr const char* where = "birdt";
+
+  BiRdtRun(const S& sys, const Checker& checker, const State& x0, const Goal& goal,
+           const collision::StateBounds& sample_bounds, const PlannerOptions& options)
+      : sys_(sys), reversed_(sys), checker_(checker), goal_(goal), options_(options), clock_(options_),
+        topology_(sys.topology()), sampling_(sample_topology(sys.topology(), sample_bounds, where)),
+        sampler_(sampling_, options.seed),
+        forward_(make_extender(sys, checker, x0, options_, sampler_, stats_, where)),
+        backward_(make_extender(reversed_, checker, goal_root(), options_, sampler_, stats_, where)) {
+    best_distance_ = goal_.distance(forward_.tree().point(0));
+  }
+
+  PlanResult<S> run() {
+    PlanResult<S> result;
+    bool done = goal_.contains(forward_.tree().point(0)) && accept(edges_to(forward_.tree(), 0), result);
+    std::string why = done ? "goal reached" : "";
+    const double tolerance = options_.connection_tolerance;
+    const Topology& topology = topology_;
+    while (!done) {
+      const auto nodes = static_cast<std::uint64_t>(forward_.tree().vertex_count() + backward_.tree().vertex_count());
+      why = clock_.stop_reason(stats_, nodes, best_distance_);
+      if (!why.empty()) break;
+      ++stats_.iterations;
+      const State alpha = options_.goal_bias > 0.0 && sampler_.uniform() < options_.goal_bias
+                              ? sample_goal<State>(goal_, sampler_)
+                              : sampler_.sample();
+      // Balanced (Figure 5.24): the smaller tree explores, the other follows its new state.
+      const bool forward_explores = forward_.tree().vertex_count() <= backward_.tree().vertex_count();
+      State target = alpha;
+      for (int turn = 0; turn < 2 && !done; ++turn) {
+        const bool forward_turn = (turn == 0) == forward_explores;
+        const auto near = forward_turn ? forward_.tree().nearest(target) : backward_.tree().nearest(target);
+        if (near.id < 0) continue;
+        const bool follows = turn == 1;
+        const State goal_point = target;
+        const auto close = [&](const State& x) { return follows && topology.distance(x, goal_point) <= tolerance; };
+        if (forward_turn) {
+          const auto ext = forward_.extend(near.id, target, [&](const State& x) { return goal_.contains(x) || close(x); });
+          if (ext.vertex < 0) break;
+          track_nearest(ext);
+          if (ext.stopped && goal_.contains(forward_.tree().state(ext.vertex))) {
+            done = accept(edges_to(forward_.tree(), ext.vertex), result);
+            if (done) break;
+            ++stats_.rejected_solutions;
+          }
+          done = connect(ext, true, result);
+          target = forward_.tree().state(ext.vertex);
+        } else {
+          const auto ext = backward_.extend(near.id, target, close);
+          if (ext.vertex < 0) break;
+          done = connect(ext, false, result);
+          target = backward_.tree().state(ext.vertex);
+        }
+      }
+    }
+    if (done) why = "goal reached";
+    else approximate(result, why);
+    result.message = why;
+    stats_.nodes = static_cast<std::uint64_t>(forward_.tree().vertex_count() + backward_.tree().vertex_count());
+    stats_.swath_points = static_cast<std::uint64_t>(forward_.tree().point_count() + backward_.tree().point_count()) -
+                          stats_.nodes;
+    stats_.splits = forward_.tree().splits() + backward_.tree().splits();
+    result.tree = merged_tree();
+    clock_.finish(result, stats_, best_distance_);
+    return result;
+  }
+
+private:
+  // The backward tree's root: the centre of X_G when it is a valid state, else the first valid
+  // state drawn in X_G (at most 1000 draws, from a generator of its own so that the planner's
+  // sequence does not depend on it).
+  State goal_root() const {
+    State c = zero_vector<State>(sys_.state_dim());
+    for (int i = 0; i < sys_.state_dim(); ++i) c(i) = goal_.center()(i);
+    sys_.topology().normalize(c);
+    if (checker_.is_valid(c)) return c;
+    RandomSampler<State> draw(sampling_, options_.seed ^ 0x9e3779b97f4a7c15ULL);
+    for (int k = 0; k < 1000; ++k) {
+      const State x = sample_goal<State>(goal_, draw);
+      if (goal_.contains(x) && checker_.is_valid(x)) return x;
+    }
+    check::fail(where, "found no valid state in the goal region for the backward tree (1000 draws)");
+  }
+
+  template <class Extension>
+  void track_nearest(const Extension& ext) {
+    for (int id = ext.first_point; id < ext.end_point; ++id) {
+      const double d = goal_.distance(forward_.tree().point(id));
+      if (d < best_distance_) {
+        best_distance_ = d;
+        best_point_ = id;
+      }
+    }
+  }
+
+  // The new points of an extension of one tree against the other: the first pair within the
+  // connection tolerance whose concatenated plan verifies ends the search.
+  template <class Extension>
+  bool connect(const Extension& ext, bool from_forward, PlanResult<S>& result) {
+    for (int id = ext.first_point; id < ext.end_point; ++id) {
+      const State& x = from_forward ? forward_.tree().point(id) : backward_.tree().point(id);
+      const nn::Neighbor other = from_forward ? backward_.tree().nearest(x) : forward_.tree().nearest(x);
+      if (other.id < 0 || other.distance > options_.connection_tolerance) continue;
+      const int f = forward_.tree().make_vertex(from_forward ? id : other.id);
+      const int b = backward_.tree().make_vertex(from_forward ? other.id : id);
+      auto edges = edges_to(forward_.tree(), f);
+      // The backward tree's edge into w, integrated in reverse time from parent(w), is the motion
+      // from w to parent(w) under the same action forward in time: walk from b to the root.
+      const auto& bt = backward_.tree();
+      for (int w = b; bt.vertex(w).parent >= 0; w = bt.vertex(w).parent)
+        edges.emplace_back(bt.vertex(w).action, bt.vertex(w).steps);
+      if (accept(edges, result)) return true;
+      ++stats_.rejected_solutions;  // the gap did not close: the search goes on
+    }
+    return false;
+  }
+
+  bool accept(const std::vector<std::pair<Action, int>>& edges, PlanResult<S>& result) {
+    PlanResult<S> plan;
+    bool in_goal = false;
+    if (!verify_plan(sys_, checker_, goal_, forward_.tree().point(0), edges, options_.step, plan, in_goal) || !in_goal)
+      return false;
+    record_solution(result, std::move(plan), clock_.start(), options_);  // verify.hpp
+    return true;
+  }
+
+  void approximate(PlanResult<S>& result, std::string& why) {
+    if (best_point_ == 0) return;
+    auto& tree = forward_.tree();
+    const int end = tree.make_vertex(best_point_);
+    bool in_goal = false;
+    if (verify_plan(sys_, checker_, goal_, tree.point(0), edges_to(tree, end), options_.step, result, in_goal)) {
+      result.solved = true;
+      result.exact = in_goal;
+    } else {
+      why = "verification failed: the re-simulated plan to the point nearest the goal is not valid (" + why + ")";
+    }
+  }
+
+  // Both trees in one PlanTree: the forward tree's vertices, then the backward tree's (its root
+  // has parent -1 too). A backward edge into w is integrated in reverse time from its parent; its
+  // swath runs from the parent toward w.
+  PlanTree<State, Action> merged_tree() const {
+    PlanTree<State, Action> t = forward_.tree().export_tree();
+    const PlanTree<State, Action> b = backward_.tree().export_tree();
+    const int offset = static_cast<int>(t.states.size());
+    const std::size_t swath_offset = t.swath.size();
+    t.swath_begin.pop_back();
+    for (std::size_t v = 0; v < b.states.size(); ++v) {
+      t.states.push_back(b.states[v]);
+      t.parents.push_back(b.parents[v] < 0 ? -1 : b.parents[v] + offset);
+      t.actions.push_back(b.actions[v]);
+      t.durations.push_back(b.durations[v]);
+      t.swath_begin.push_back(b.swath_begin[v] + swath_offset);
+    }
+    t.swath.insert(t.swath.end(), b.swath.begin(), b.swath.end());
+    t.swath_begin.push_back(t.swath.size());
+    return t;
+  }
+
+  const S& sys_;
+  ReversedSystem<S> reversed_;
+  const Checker& checker_;
+  const Goal& goal_;
+  PlannerOptions options_;
   PlannerStats stats_;
+  RunClock<S> clock_;
+  Topology topology_;
+  Topology sampling_;  // the topology bounded by the sample bounds
+  RandomSampler<State> sampler_;
+  TreeExtender<S, Checker> forward_;
+  TreeExtender<ReversedSystem<S>, Checker> backward_;
+  int best_point_ = 0;
+  double best_distance_ = std::numeric_limits<double>::infinity();
 };
 
 }  // namespace detail
@@ -510,16 +578,37 @@ template <System S, class Checker>
   requires PlanningChecker<Checker, S>
 PlanResult<S> rdt(const S& sys, const Checker& checker, const typename S::State& start, const Goal& goal,
                   const collision::StateBounds& sample_bounds, const PlannerOptions& options = {}) {
-  constexpr const char* where = "rdt";
-  options.validate(where);
-  check::dimension(start.size(), sys.state_dim(), where, "start");
-  check::finite(start, where, "start");
-  check::dimension(goal.dim(), sys.state_dim(), where, "goal");
-  typename S::State x0 = start;
-  sys.topology().normalize(x0);
-  if (!checker.is_valid(x0))
-    check::fail(where, "start is not valid (in collision, outside the bounds or violating a phase constraint)");
-  detail::RdtRun<S, Checker> run(sys, checker, x0, goal, sample_bounds, options);
+  const auto x0 = detail::checked_start(sys, checker, start, goal, options, "rdt");
+  detail::RdtRun<S, Checker> run(sys, checker, x0, goal, sample_bounds, options, false, "rdt");
+  return run.run();
+}
+
+/// The resolution-complete RDT (Section 14.4.3, "Ensuring resolution completeness"; planner name
+/// "rrt-rc"): the RDT whose discrete-time model is varied during execution in the zig-zag of
+/// Figure 14.7 over models k = 0 .. max_models - 1 with Delta t / 2^k and, for an infinite U, a
+/// grid of 2^k + 1 values per coordinate of U (options.resolution_iterations iterations per
+/// visit). Each model keeps its own "never the same primitive twice" marks, so every primitive of
+/// every model is eventually tried from every point. Throws as rdt ("rdt-rc: ...").
+template <System S, class Checker>
+  requires PlanningChecker<Checker, S>
+PlanResult<S> rdt_resolution_complete(const S& sys, const Checker& checker, const typename S::State& start,
+                                      const Goal& goal, const collision::StateBounds& sample_bounds,
+                                      const PlannerOptions& options = {}) {
+  const auto x0 = detail::checked_start(sys, checker, start, goal, options, "rdt-rc");
+  detail::RdtRun<S, Checker> run(sys, checker, x0, goal, sample_bounds, options, true, "rdt-rc");
+  return run.run();
+}
+
+/// The bidirectional RDT with gap closing (detail::BiRdtRun; planner name "birrt"). The result's
+/// tree holds both trees (PlanTree: the backward tree's vertices follow the forward tree's).
+/// Throws as rdt ("birdt: ..."), and when no valid state of X_G is found for the backward tree.
+template <System S, class Checker>
+  requires PlanningChecker<Checker, S>
+PlanResult<S> rdt_bidirectional(const S& sys, const Checker& checker, const typename S::State& start,
+                                const Goal& goal, const collision::StateBounds& sample_bounds,
+                                const PlannerOptions& options = {}) {
+  const auto x0 = detail::checked_start(sys, checker, start, goal, options, "birdt");
+  detail::BiRdtRun<S, Checker> run(sys, checker, x0, goal, sample_bounds, options);
   return run.run();
 }
 

@@ -80,6 +80,9 @@ public:
   nn::Neighbor nearest(const State& x) const { return kd_.nearest(x); }
   /// Removes a point from nearest-neighbour answers (it has nothing left to try).
   void deactivate(int id) { kd_.deactivate(id); }
+  /// Returns a deactivated point to the nearest-neighbour answers (new candidates to try).
+  void activate(int id) { kd_.activate(id); }
+  bool is_active(int id) const { return kd_.is_active(id); }
 
   /// Makes point `id` a vertex, splitting its edge there if it lies inside one (Figure 14.20),
   /// and returns the vertex.

@@ -69,11 +69,19 @@ public:
 
   /// x' = f(x, u): shift every derivative up by one, the last one is u.
   State f(const State& x, const Action& u) const {
-    const int n = state_dim();
-    State xdot = zero_vector<State>(x.size());
-    xdot.head(n - dim_) = x.tail(n - dim_);
-    xdot.tail(dim_) = u;
-    return xdot;
+    if constexpr (N != Eigen::Dynamic) {
+      // Fixed sizes: compile-time blocks (the planners' integration loops call this most).
+      State xdot;
+      xdot.template head<N - Dim>() = x.template tail<N - Dim>();
+      xdot.template tail<Dim>() = u;
+      return xdot;
+    } else {
+      const int n = state_dim();
+      State xdot = zero_vector<State>(x.size());
+      xdot.head(n - dim_) = x.tail(n - dim_);
+      xdot.tail(dim_) = u;
+      return xdot;
+    }
   }
 
   /// kappa(x) = q, the first d entries.

@@ -426,7 +426,11 @@ public:
   }
   std::vector<std::string> action_names() const {
     std::vector<std::string> names;
-    for (int i = 0; i < thruster_count_; ++i) names.push_back("u" + std::to_string(i + 1));
+    for (int i = 0; i < thruster_count_; ++i) {
+      std::string name = "u";  // (not "u" + ...: GCC 12 warns falsely, -Wrestrict)
+      name += std::to_string(i + 1);
+      names.push_back(std::move(name));
+    }
     return names;
   }
 

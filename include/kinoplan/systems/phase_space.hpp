@@ -622,6 +622,67 @@ private:
   ActionSet<1> actions_;
 };
 
+struct SecondOrderCarParameters {
+  double wheelbase = 1.0;         ///< L > 0
+  double max_steer = 0.6;         ///< |phi| <= max_steer < pi/2 (state bound, validity)
+  double max_speed = 1.0;         ///< |s| <= max_speed (state bound, validity)
+  double max_acceleration = 1.0;  ///< |u_a| <= max_acceleration
+  double max_steer_rate = 1.0;    ///< |u_omega| <= max_steer_rate
+};
+
+/// The second-order car: the simple car (13.15) with an integrator in front of each of its two
+/// actions (Section 13.2.4: speed u_s -> state s with s' = u_a as in (13.45), steering u_phi ->
+/// state phi with phi' = u_omega as in (13.47)), x = (x, y, theta, s, phi), u = (u_a, u_omega):
+///
+///     x' = s cos theta,  y' = s sin theta,  theta' = (s / L) tan phi,  s' = u_a,  phi' = u_omega.
+///
+/// The same system as AddIntegrators<SimpleCar, 2> with both actions integrated, as a concrete
+/// type (the "dynamic car" of OMPL.app's benchmarks). |s| <= max_speed and |phi| <= max_steer are
+/// bounds of the state (Topology), a validity question; f does not enforce them.
+class SecondOrderCar {
+public:
+  using State = Eigen::Matrix<double, 5, 1>;
+  using Action = Eigen::Vector2d;
+  using Configuration = Eigen::Vector3d;
+
+  explicit SecondOrderCar(const SecondOrderCarParameters& p = {}) : p_(p) {
+    constexpr const char* where = "SecondOrderCar";
+    check::positive(p.wheelbase, where, "wheelbase");
+    if (!(p.max_steer > 0.0 && p.max_steer < pi / 2))
+      check::fail(where, "max_steer must lie in (0, pi/2), got " + check::format_number(p.max_steer));
+    check::positive(p.max_speed, where, "max_speed");
+    check::positive(p.max_acceleration, where, "max_acceleration");
+    check::positive(p.max_steer_rate, where, "max_steer_rate");
+    topology_ = detail::heading_topology(5, {{3, p.max_speed}, {4, p.max_steer}});
+    actions_ = ActionSet<2>(Action(-p.max_acceleration, -p.max_steer_rate), Action(p.max_acceleration, p.max_steer_rate));
+  }
+
+  const SecondOrderCarParameters& parameters() const { return p_; }
+  int state_dim() const { return 5; }
+  int action_dim() const { return 2; }
+  const Topology& topology() const { return topology_; }
+  const ActionSet<2>& action_set() const { return actions_; }
+
+  /// (13.15) with s and phi as states.
+  State f(const State& x, const Action& u) const {
+    double sin_theta, cos_theta, sin_phi, cos_phi;
+    math::sincos(x(2), sin_theta, cos_theta);
+    math::sincos(x(4), sin_phi, cos_phi);
+    State xdot;
+    xdot << x(3) * cos_theta, x(3) * sin_theta, x(3) * sin_phi / (cos_phi * p_.wheelbase), u(0), u(1);
+    return xdot;
+  }
+
+  Configuration configuration(const State& x) const { return x.head<3>(); }
+  std::vector<std::string> state_names() const { return {"x", "y", "theta", "s", "phi"}; }
+  std::vector<std::string> action_names() const { return {"u_a", "u_omega"}; }
+
+private:
+  SecondOrderCarParameters p_;
+  Topology topology_;
+  ActionSet<2> actions_;
+};
+
 struct SmoothDifferentialDriveParameters {
   double wheel_radius = 1.0;            ///< r > 0
   double axle_length = 1.0;             ///< L > 0

@@ -1,0 +1,147 @@
+#pragma once
+/// \file plan.hpp
+/// The planners by name: the names of `kp.plan(scenario, planner=...)` and of
+/// `kinoplan-bench plan --planners ...`, and planning a scenario file's problem with one of them.
+///
+///   name          planner                                                     header
+///   rrt           RDT, best control of U_d over Delta t (Figure 14.19)         rdt.hpp
+///   rrt-random    RDT, one random control per extension                        rdt.hpp
+///   birrt         bidirectional RDT, gap closed by re-simulation (14.3.4)      rdt.hpp
+///   rrt-rc        resolution-complete RDT, Delta t and U_d refined (Fig. 14.7)  rdt.hpp
+///   sst           Stable Sparse RRT (Li, Littlefield, Bekris 2016), anytime      sst.hpp
+///   est           expansive space tree, control-based (Section 14.4.4)         est.hpp
+///   potential     randomized potential field with motion primitives (14.4.4)   potential.hpp
+///   rrt-steer     RRT connecting exactly with a steering function (14.4.4)     steer.hpp
+///   prm-steer     roadmap of exact steering edges, Dijkstra (14.4.4)           steer.hpp
+///   rrt*-steer    RRT* (Karaman-Frazzoli) with exact steering, anytime          steer.hpp
+///
+/// A planner that does not apply to a system (a steering planner for a system without an exact
+/// BVP solver) throws kinoplan::invalid_argument saying so.
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "kinoplan/collision/segment.hpp"
+#include "kinoplan/core/concepts.hpp"
+#include "kinoplan/core/errors.hpp"
+#include "kinoplan/core/goal.hpp"
+#include "kinoplan/io/scenario.hpp"
+#include "kinoplan/planners/common.hpp"
+#include "kinoplan/planners/est.hpp"
+#include "kinoplan/planners/potential.hpp"
+#include "kinoplan/planners/rdt.hpp"
+#include "kinoplan/planners/sst.hpp"
+#include "kinoplan/planners/steer.hpp"
+
+namespace kinoplan::planners {
+
+/// The names of the planners `plan` knows, in the order of the table above.
+inline const std::vector<std::string>& planner_names() {
+  static const std::vector<std::string> names = {"rrt", "rrt-random", "birrt", "rrt-rc", "sst", "est", "potential",
+                                                 "rrt-steer", "prm-steer", "rrt*-steer"};
+  return names;
+}
+
+/// A PlannerOptions field that can be set by name (kp.plan's keyword options, kinoplan-bench's
+/// --option name=value): the member, one of four kinds.
+struct PlannerOptionField {
+  std::string_view name;
+  std::variant<double PlannerOptions::*, std::uint64_t PlannerOptions::*, int PlannerOptions::*,
+               bool PlannerOptions::*>
+      member;
+};
+
+/// The options settable by name (all but seed, time_limit, cancel, local_planner, which is the
+/// planner name's business, and the callbacks). Their values are checked by
+/// PlannerOptions::validate when a planner starts.
+inline const std::vector<PlannerOptionField>& planner_option_fields() {
+  using O = PlannerOptions;
+  static const std::vector<PlannerOptionField> fields = {
+      {"max_iterations", &O::max_iterations},
+      {"goal_bias", &O::goal_bias},
+      {"primitive_duration", &O::primitive_duration},
+      {"step", &O::step},
+      {"max_candidates", &O::max_candidates},
+      {"grid_candidates", &O::grid_candidates},
+      {"random_controls", &O::random_controls},
+      {"obstacle_fraction", &O::obstacle_fraction},
+      {"clip_at_sample", &O::clip_at_sample},
+      {"progress_interval", &O::progress_interval},
+      {"selection_radius", &O::selection_radius},
+      {"pruning_radius", &O::pruning_radius},
+      {"stop_at_first_solution", &O::stop_at_first_solution},
+      {"max_edge_duration", &O::max_edge_duration},
+      {"density_cell_size", &O::density_cell_size},
+      {"connection_tolerance", &O::connection_tolerance},
+      {"resolution_iterations", &O::resolution_iterations},
+      {"max_models", &O::max_models},
+  };
+  return fields;
+}
+
+/// The field named `name`, or nullptr.
+inline const PlannerOptionField* find_planner_option(std::string_view name) {
+  for (const PlannerOptionField& f : planner_option_fields())
+    if (f.name == name) return &f;
+  return nullptr;
+}
+
+/// "seed, time_limit, max_iterations, ...": every option name, for error messages.
+inline std::string planner_option_list() {
+  std::string out = "seed, time_limit";
+  for (const PlannerOptionField& f : planner_option_fields()) out += ", " + std::string(f.name);
+  return out;
+}
+
+namespace detail {
+[[noreturn]] inline void unknown_planner(std::string_view where, std::string_view planner) {
+  std::string known;
+  for (const std::string& n : planner_names()) known += (known.empty() ? "" : ", ") + n;
+  check::fail(where, "unknown planner '" + std::string(planner) + "' (known: " + known + ")");
+}
+}  // namespace detail
+
+/// Plans from `start` to `goal` with the planner named `planner` (see the table), sampling in
+/// `sample_bounds`. Throws kinoplan::invalid_argument for an unknown name, a planner that does not
+/// apply to S, and whatever the planner refuses (bad options, start not valid, ...).
+template <System S, class Checker>
+  requires PlanningChecker<Checker, S>
+PlanResult<S> plan(std::string_view planner, const S& sys, const Checker& checker, const typename S::State& start,
+                   const Goal& goal, const collision::StateBounds& sample_bounds, const PlannerOptions& options) {
+  if (planner == "rrt" || planner == "rrt-random") {
+    PlannerOptions o = options;
+    o.local_planner = planner == "rrt" ? LocalPlanner::best_control : LocalPlanner::random_control;
+    return rdt(sys, checker, start, goal, sample_bounds, o);
+  }
+  if (planner == "birrt") return rdt_bidirectional(sys, checker, start, goal, sample_bounds, options);
+  if (planner == "rrt-rc") return rdt_resolution_complete(sys, checker, start, goal, sample_bounds, options);
+  if (planner == "sst") return sst(sys, checker, start, goal, sample_bounds, options);
+  if (planner == "rrt-steer") return rrt_steer(sys, checker, start, goal, sample_bounds, options);
+  if (planner == "prm-steer") return prm_steer(sys, checker, start, goal, sample_bounds, options);
+  if (planner == "rrt*-steer") return rrt_star_steer(sys, checker, start, goal, sample_bounds, options);
+  if (planner == "est") return est(sys, checker, start, goal, sample_bounds, options);
+  if (planner == "potential") return potential(sys, checker, start, goal, sample_bounds, options);
+  detail::unknown_planner("plan", planner);
+}
+
+/// Plans the problem of a scenario (its system, checker, start, goal and bounds as sample bounds)
+/// with `planner` and calls f(sys, checker, result) with the concrete system, its checker and the
+/// PlanResult<S>; returns what f returns. The checker refers to the scenario's world.
+template <class F>
+decltype(auto) plan_scenario(const io::Scenario& scenario, std::string_view planner, const PlannerOptions& options,
+                             F&& f) {
+  bool known = false;
+  for (const std::string& n : planner_names()) known = known || n == planner;
+  if (!known) detail::unknown_planner("plan", planner);
+  return io::visit_checker(scenario, [&](const auto& sys, const auto& checker) -> decltype(auto) {
+    using S = std::decay_t<decltype(sys)>;
+    const typename S::State x0 = scenario.start;
+    auto result = plan(planner, sys, checker, x0, scenario.goal, scenario.bounds, options);
+    return f(sys, checker, std::move(result));
+  });
+}
+
+}  // namespace kinoplan::planners
