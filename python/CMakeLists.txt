@@ -18,7 +18,8 @@ pybind11_add_module(_core
   src/bind_phase_models.cpp
   src/bind_lagrangian_games.cpp
   src/bind_curves.cpp
-  src/bind_collision.cpp)
+  src/bind_collision.cpp
+  src/bind_planners.cpp)
 target_link_libraries(_core PRIVATE kinoplan kinoplan_project_flags)
 if(SKBUILD)
   install(TARGETS _core DESTINATION kinoplan)

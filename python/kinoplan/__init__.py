@@ -10,6 +10,9 @@ Quick start::
     scenario = kp.scenarios.get("bug_trap")        # a built-in planning problem
     checker = scenario.checker()                   # X_free: collision and phase constraints
     checker.is_valid(scenario.start), kp.plot.scenario(scenario)
+
+    result = kp.plan(scenario, planner="rrt", time_limit=2.0, seed=1)   # Chapter 14
+    result.exact, result.cost, result.trajectory.x, kp.plot.plan(result, scenario)
 """
 
 from . import curves, games, plot, systems
@@ -26,6 +29,8 @@ from ._core import (
 )
 from ._simulate import INTEGRATORS, Trajectory, simulate
 from . import scenarios  # after Scenario: scenarios.get builds Scenario objects
+from .planning import OPTIONS, PLANNERS, PlanResult, PlanTree, plan
 
 __all__ = ["__version__", "systems", "games", "curves", "plot", "scenarios", "simulate", "Trajectory", "INTEGRATORS",
-           "World2D", "World3D", "Robot", "Goal", "ValidityChecker", "TrajectoryValidity", "Scenario", "ScenarioError"]
+           "World2D", "World3D", "Robot", "Goal", "ValidityChecker", "TrajectoryValidity", "Scenario", "ScenarioError",
+           "plan", "PlanResult", "PlanTree", "PLANNERS", "OPTIONS"]

@@ -1,14 +1,17 @@
 """The main job on its built-in default (``scripts/demo``, or ``python -m kinoplan.demo``).
 
-Simulates a unicycle (13.18) and a pendulum (13.65) with every integrator, prints each one's
+Plans the built-in bug trap (Dubins car) and parallel-parking (Reeds-Shepp car) scenarios with the
+RDT of Figure 14.19 and the bidirectional RDT (``kp.plan``), re-simulates every plan from its start
+and checks it with the scenario's validity checker, and draws the trees and paths
+(kinoplan-demo.png). Then it simulates a unicycle (13.18) and a pendulum (13.65) with every integrator, prints each one's
 error against the exact solution (unicycle arcs) or a tight-tolerance CVODE reference
 (pendulum); computes the Dubins, Reeds-Shepp and Balkcom-Mason optimal paths between the same
 pairs of configurations (Implementation 16 of Chapter 15), checks that simulating each path's
-controls reaches its goal, and writes a picture of all of it. Then it takes the built-in
+controls reaches its goal, and writes a picture of all of it (kinoplan-demo-simulator.png). Then it takes the built-in
 parallel-parking scenarios, joins start and goal by the shortest Reeds-Shepp path, and lets the
 scenario's validity checker decide whether that path is collision-free (it is not: the analytic
-curve ignores the parked cars, which is what the planners of issue 6 are for), drawn in a second
-picture.
+curve ignores the parked cars, which is why the planners are needed), drawn in
+kinoplan-demo-scenario.png.
 """
 
 from __future__ import annotations
@@ -22,7 +25,6 @@ import numpy as np
 
 import kinoplan as kp
 
-# Later issues turn this into a real planning scenario; for now the default job is the simulator.
 UNICYCLE_CONTROLS = [([1.0, 0.6], 3.0), ([1.0, -0.9], 2.5), ([-0.5, 0.4], 2.0)]
 PENDULUM_CONTROLS = [([0.0], 4.0), ([3.0], 2.0), ([0.0], 4.0)]
 INTEGRATORS = ("euler", "rk4", "rk45", "cvode")
@@ -187,15 +189,54 @@ def scenario_check(out: str) -> None:
     print(f"wrote {out}")
 
 
+# The planning job: (scenario, planner, seed) planned by kp.plan and verified here.
+PLANNING_JOBS = [("bug_trap", "rrt", 1), ("parallel_parking", "rrt", 1), ("parallel_parking", "birrt", 1)]
+
+
+def plan_demo(out: str, time_limit: float = 30.0) -> List["kp.PlanResult"]:
+    """Plans the built-in bug trap (Dubins car) and parallel-parking (Reeds-Shepp car) scenarios
+    with the RDT of Figure 14.19 and the bidirectional RDT; re-simulates each plan here from the
+    start with kp.simulate and lets the scenario's checker judge it; draws tree and path."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    print("planning (Chapter 14): each plan re-simulated from the start and checked here")
+    print(f"{'scenario':<20}{'planner':<9}{'solved':>7}{'cost [s]':>10}{'time [s]':>10}{'iterations':>12}"
+          f"{'nodes':>8}  re-simulated")
+    fig, axes = plt.subplots(1, len(PLANNING_JOBS), figsize=(6 * len(PLANNING_JOBS), 6))
+    results = []
+    for ax, (name, planner, seed) in zip(axes, PLANNING_JOBS):
+        scenario = kp.scenarios.get(name)
+        result = kp.plan(scenario, planner=planner, time_limit=time_limit, seed=seed)
+        trajectory = kp.simulate(scenario.system, scenario.start, result.controls, integrator="rk4", step=0.05)
+        valid = bool(scenario.checker().trajectory_valid(trajectory))
+        reached = scenario.goal.contains(trajectory.final_state)
+        check = "valid, in the goal" if valid and reached else f"valid={valid}, in goal={reached}"
+        print(f"{name:<20}{planner:<9}{str(result.exact):>7}{result.cost:>10.2f}{result.time:>10.3f}"
+              f"{result.stats['iterations']:>12}{result.stats['nodes']:>8}  {check}")
+        kp.plot.plan(result, scenario, ax=ax, title=f"{name}: {planner}, {result.time:.2f} s, cost {result.cost:.1f}")
+        results.append(result)
+    fig.tight_layout()
+    fig.savefig(out, dpi=90)
+    plt.close(fig)
+    print(f"wrote {out}")
+    return results
+
+
 def main(argv: Optional[List[str]] = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", default="kinoplan-demo.png", help="picture to write (PNG)")
     parser.add_argument("--step", type=float, default=0.01, help="internal integration step")
     args = parser.parse_args(argv)
-    run(args.out, args.step)
     root, dot, ext = args.out.rpartition(".")
-    scenario_check(f"{root}-scenario.{ext}" if dot else f"{args.out}-scenario.png")
-    return 0
+    named = lambda suffix: f"{root}-{suffix}.{ext}" if dot else f"{args.out}-{suffix}.png"  # noqa: E731
+    plans = plan_demo(args.out)
+    print()
+    run(named("simulator"), args.step)
+    scenario_check(named("scenario"))
+    return 0 if all(p.exact for p in plans) else 1
 
 
 if __name__ == "__main__":

@@ -206,3 +206,73 @@ def scenario(scenario: Any, ax: Optional[Any] = None, title: Optional[str] = Non
         ax.legend(loc="upper left", fontsize="small")
     ax.set_title(title if title is not None else scenario.name)
     return ax
+
+
+# ---------------------------------------------------------------------------------------------
+# Plans
+# ---------------------------------------------------------------------------------------------
+
+
+_draw_scenario = scenario  # plan() below has an argument of that name
+
+
+def _workspace_points(scenario: Any, states: np.ndarray) -> np.ndarray:
+    """Where the robot is in W for each state (k, n): the first body's position (the car's rear
+    axle, the drive's axle centre, the point mass), or the arm's last joint; (k, 2) or (k, 3)."""
+    if len(states) == 0:
+        return np.zeros((0, 3 if scenario.dimension == 3 else 2))
+    if scenario.dimension == 3:
+        return np.array([scenario.configuration(x)[:3] for x in states])
+    robot = scenario.robot
+    if robot.linkage == "planar_arm":
+        return np.array([robot.poses(scenario.configuration(x))[-1, :2] for x in states])
+    return np.array([scenario.configuration(x)[:2] for x in states])
+
+
+def plan(result: Any, scenario: Any, ax: Optional[Any] = None, tree: bool = True, robots: int = 8,
+         title: Optional[str] = None) -> Any:
+    """Draw a :class:`kinoplan.PlanResult` over its :class:`kinoplan.Scenario`: the scenario (as
+    :func:`scenario` draws it), the search tree's edges in the workspace (grey; each edge through its
+    intermediate states), the re-simulated path (red) and the robot at ``robots`` equally spaced
+    times along it.
+
+    Returns the axes.
+    """
+    ax = _draw_scenario(scenario, ax=ax, title=title)
+    spatial = scenario.dimension == 3
+    if tree and len(result.tree) > 1:
+        t = result.tree
+        segments = []
+        for v in range(1, len(t)):
+            points = _workspace_points(scenario, t.edge(v))
+            segments.append(points)
+        if spatial:
+            from mpl_toolkits.mplot3d.art3d import Line3DCollection
+
+            ax.add_collection3d(Line3DCollection(segments, colors="0.45", linewidths=0.4, alpha=0.6))
+        else:
+            from matplotlib.collections import LineCollection
+
+            ax.add_collection(LineCollection(segments, colors="0.45", linewidths=0.4, alpha=0.6, label="tree"))
+    if result.solved and len(result.trajectory) > 0:
+        path = _workspace_points(scenario, result.trajectory.x)
+        style = "-" if result.exact else "--"
+        label = f"plan, cost {result.cost:.3g}" + ("" if result.exact else " (approximate)")
+        if spatial:
+            ax.plot(path[:, 0], path[:, 1], path[:, 2], style, color="tab:red", linewidth=1.6, label=label)
+        else:
+            ax.plot(path[:, 0], path[:, 1], style, color="tab:red", linewidth=1.6, label=label)
+            if robots > 0:
+                times = result.trajectory.t
+                for s in np.linspace(times[0], times[-1], robots):
+                    k = int(np.searchsorted(times, s))
+                    k = min(k, len(times) - 1)
+                    _draw_outline_2d(ax, scenario.robot, scenario.configuration(result.trajectory.x[k]), "tab:red")
+            ax.legend(loc="upper left", fontsize="small")
+    return ax
+
+
+def _draw_outline_2d(ax: Any, robot: Any, q: np.ndarray, color: str) -> None:
+    for body, pose in zip(robot.bodies, robot.poses(q)):
+        outline = _shape_outline(body, pose)
+        ax.fill(outline[:, 0], outline[:, 1], facecolor="none", edgecolor=color, linewidth=0.7, alpha=0.7)

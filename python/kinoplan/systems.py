@@ -29,6 +29,7 @@ SimpleCar = _compiled.SimpleCar
 SkiddingCar = _compiled.SkiddingCar
 SmoothDifferentialDrive = _compiled.SmoothDifferentialDrive
 SmoothSteeringCar = _compiled.SmoothSteeringCar
+SecondOrderCar = _compiled.SecondOrderCar
 SphereParticle = _compiled.SphereParticle
 TrailerCar = _compiled.TrailerCar
 TwoLinkArm = _compiled.TwoLinkArm
@@ -57,6 +58,7 @@ __all__ = [
     "SkiddingCar",
     "SmoothDifferentialDrive",
     "SmoothSteeringCar",
+    "SecondOrderCar",
     "SphereParticle",
     "TrailerCar",
     "TwoLinkArm",

@@ -46,6 +46,7 @@ ScenarioSystem to_scenario_system(py::handle obj, const char* where) {
   if (py::isinstance<systems::RigidBody3D>(obj)) return obj.cast<systems::RigidBody3D>();
   if (py::isinstance<systems::TwoLinkArm>(obj)) return obj.cast<systems::TwoLinkArm>();
   if (py::isinstance<systems::PlanarArm>(obj)) return obj.cast<systems::PlanarArm>();
+  if (py::isinstance<systems::SecondOrderCar>(obj)) return obj.cast<systems::SecondOrderCar>();
   if (py::isinstance(obj, systems_module().attr("Integrators"))) {
     const auto upper = obj.attr("action_upper").cast<Eigen::VectorXd>();
     return systems::IntegratorChain<>(obj.attr("order").cast<int>(), obj.attr("dim").cast<int>(), upper(0));
@@ -463,6 +464,8 @@ knows them: from `system`, from `angles` (a mask), or when a Scenario adopts the
   goal.def(py::init([](const Eigen::VectorXd& center, std::optional<double> radius, std::optional<Eigen::VectorXd> tolerance,
                        const py::object& system, std::optional<std::vector<bool>> angles) {
              Topology topology(static_cast<int>(center.size()));
+             if (!system.is_none() && angles)
+               check::fail("Goal", "give system or angles, not both (the system's topology says which coordinates are angles)");
              if (!system.is_none()) {
                topology = topology_of(to_scenario_system(system, "Goal"));
              } else if (angles) {

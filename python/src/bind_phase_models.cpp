@@ -129,14 +129,14 @@ ErasedSystem erase_bound_system(const py::handle& obj) {
   std::optional<ErasedSystem> e =
       erase_any_of<Unicycle, Pendulum, SimpleCar, DifferentialDrive, TrailerCar, BoxPusher, Airplane, PlateBall,
                    CircleTrapped, NonholonomicIntegrator, BetterUnicycle, SecondOrderUnicycle, ContinuousSteeringCar,
-                   SmoothSteeringCar, SmoothDifferentialDrive, IntegratedSystem>(obj);
+                   SmoothSteeringCar, SmoothDifferentialDrive, SecondOrderCar, IntegratedSystem>(obj);
   if (e) return *e;
   if (py::isinstance<LinearSystemBinding>(obj))
     return LinearAccess{}(obj.cast<const LinearSystemBinding&>(), [](const auto& s) { return ErasedSystem::of(s); });
   throw py::type_error("add_integrators: system must be one of Unicycle, Pendulum, SimpleCar, DifferentialDrive, "
                        "TrailerCar, BoxPusher, Airplane, PlateBall, CircleTrapped, NonholonomicIntegrator, "
                        "BetterUnicycle, SecondOrderUnicycle, ContinuousSteeringCar, SmoothSteeringCar, "
-                       "SmoothDifferentialDrive, LinearSystem or a result of add_integrators; got " +
+                       "SmoothDifferentialDrive, SecondOrderCar, LinearSystem or a result of add_integrators; got " +
                        std::string(py::str(py::type::of(obj).attr("__name__"))));
 }
 
@@ -390,6 +390,27 @@ The car with C^1 steering (13.48) at s = 1: state (x, y, theta, phi, omega), the
         return "SmoothSteeringCar(wheelbase=" + format_number(p.wheelbase) + ", max_steer=" +
                format_number(p.max_steer) + ", max_steer_rate=" + format_number(p.max_steer_rate) +
                ", max_steer_acceleration=" + format_number(p.max_steer_acceleration) + ")";
+      });
+
+  bind_model<SecondOrderCar>(m, "SecondOrderCar", R"doc(
+The second-order car: the simple car (13.15) with integrators on speed and steering (Section
+13.2.4), state (x, y, theta, s, phi), action (u_a, u_omega),
+
+    x' = s cos theta,  y' = s sin theta,  theta' = (s / L) tan phi,  s' = u_a,  phi' = u_omega.
+
+|s| <= max_speed and |phi| <= max_steer are state bounds (validity); |u_a| <= max_acceleration,
+|u_omega| <= max_steer_rate.)doc")
+      .def(py::init([](double wheelbase, double max_steer, double max_speed, double max_acceleration,
+                       double max_steer_rate) {
+             return SecondOrderCar({wheelbase, max_steer, max_speed, max_acceleration, max_steer_rate});
+           }),
+           py::arg("wheelbase") = 1.0, py::arg("max_steer") = 0.6, py::arg("max_speed") = 1.0,
+           py::arg("max_acceleration") = 1.0, py::arg("max_steer_rate") = 1.0)
+      .def("__repr__", [](const SecondOrderCar& s) {
+        const auto& p = s.parameters();
+        return "SecondOrderCar(wheelbase=" + format_number(p.wheelbase) + ", max_steer=" + format_number(p.max_steer) +
+               ", max_speed=" + format_number(p.max_speed) + ", max_acceleration=" +
+               format_number(p.max_acceleration) + ", max_steer_rate=" + format_number(p.max_steer_rate) + ")";
       });
 
   bind_model<SmoothDifferentialDrive>(m, "SmoothDifferentialDrive", R"doc(

@@ -157,5 +157,6 @@ void bind_phase_models(py::module_& systems);
 void bind_lagrangian_games(py::module_& systems, py::module_& games);
 void bind_curves(py::module_& curves);
 void bind_collision(py::module_& m);
+void bind_planners(py::module_& m);
 
 }  // namespace kinoplan::python

@@ -16,4 +16,5 @@ PYBIND11_MODULE(_core, m) {
   auto curves = m.def_submodule("curves", "The optimal curves of Section 15.3: Dubins, Reeds-Shepp, Balkcom-Mason.");
   kinoplan::python::bind_curves(curves);
   kinoplan::python::bind_collision(m);
+  kinoplan::python::bind_planners(m);
 }

@@ -217,6 +217,8 @@ def test_goal_ball_and_its_errors():
         kp.Goal([0, 0, 0])
     with pytest.raises(ValueError, match="radius"):
         kp.Goal([0, 0, 0], radius=-1.0)
+    with pytest.raises(ValueError, match="not both"):
+        kp.Goal([0, 0, 0], radius=1.0, system=kp.systems.Unicycle(), angles=[False, False, True])
 
 
 # ---- scenarios ----------------------------------------------------------------------------------
@@ -235,7 +237,7 @@ def test_builtin_scenario_loads_with_a_valid_start_and_goal(name):
 def test_the_library_has_the_issue_scenarios():
     assert set(kp.scenarios.names()) >= {"empty", "bug_trap", "narrow_corridor", "parallel_parking",
                                          "parallel_parking_trailer", "forest", "maze", "point_mass_polygons",
-                                         "spacecraft_boxes", "two_link_arm"}
+                                         "spacecraft_boxes", "two_link_arm", "second_order_car"}
 
 
 @pytest.mark.parametrize("name", kp.scenarios.names())

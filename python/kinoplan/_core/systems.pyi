@@ -284,6 +284,18 @@ class ContinuousSteeringCar(_System):
     """The continuous-steering car (13.47) at s = 1: state (x, y, theta, phi), the one action u_omega."""
     def __init__(self, wheelbase: float = 1.0, max_steer: float = 0.6, max_steer_rate: float = 1.0) -> None: ...
 
+class SecondOrderCar(_System):
+    """The simple car (13.15) with integrators on speed and steering: state (x, y, theta, s, phi),
+    action (u_a, u_omega)."""
+    def __init__(
+        self,
+        wheelbase: float = 1.0,
+        max_steer: float = 0.6,
+        max_speed: float = 1.0,
+        max_acceleration: float = 1.0,
+        max_steer_rate: float = 1.0,
+    ) -> None: ...
+
 class SmoothSteeringCar(_System):
     """The car with C^1 steering (13.48) at s = 1: state (x, y, theta, phi, omega), action u_alpha."""
     def __init__(
