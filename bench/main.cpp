@@ -1,6 +1,7 @@
 // kinoplan-bench: side-by-side benchmarks of kinoplan against established tools.
 //
 //   kinoplan-bench integrate|curves|collision [--repeats N] [--scale X] [--json FILE] [--csv FILE] [--quiet]
+//   kinoplan-bench plan --suite cars|dynamics|all [...]   (bench/plan.cpp; `plan --help`)
 
 #include <cmath>
 #include <cstdio>
@@ -66,6 +67,9 @@ void write_json(const std::string& path, const std::vector<Comparison>& rows) {
   out << "  ]\n}\n";
 }
 
+// `kinoplan-bench plan ...` (bench/plan.cpp): its own options; returns the exit code.
+int run_plan_command(int argc, char** argv);
+
 void write_csv(const std::string& path, const std::vector<Comparison>& rows) {
   std::ofstream out(path);
   if (!out) throw std::runtime_error("cannot write " + path);
@@ -89,6 +93,8 @@ suites:
   curves        Dubins / Reeds-Shepp queries vs OMPL's state spaces; Balkcom-Mason (ours only)
   collision     car state checks in a 100-obstacle world vs plain FCL and OMPL's validity path
   nn            nearest-neighbour build and queries (SE(2), 6-D) vs OMPL's GNAT and a linear scan
+  plan          planners on the scenario suites vs OMPL's control planners, with its own options:
+                `kinoplan-bench plan --help`
 
 options:
   --repeats N   timed repeats per measurement; the median is reported (default 7)
@@ -130,6 +136,7 @@ int main(int argc, char** argv) {
     std::cout << kinoplan::version() << "\n";
     return 0;
   }
+  if (suite == "plan") return run_plan_command(argc, argv);
   Options options;
   std::string json_path, csv_path;
   for (int i = 2; i < argc; ++i) {
