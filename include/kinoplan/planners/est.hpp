@@ -303,36 +303,16 @@ private:
     return v;
   }
 
-  std::vector<std::pair<Action, int>> edges_to(int v) const {
-    std::vector<std::pair<Action, int>> edges;
-    for (; v > 0; v = nodes_[static_cast<std::size_t>(v)].parent)
-      edges.emplace_back(nodes_[static_cast<std::size_t>(v)].action, nodes_[static_cast<std::size_t>(v)].steps);
-    std::reverse(edges.begin(), edges.end());
-    return edges;
-  }
+  std::vector<std::pair<Action, int>> edges_to(int v) const { return node_edges(nodes_, v); }  // verify.hpp
 
   bool try_solution(int v, PlanResult<S>& result) {
-    PlanResult<S> plan;
-    bool in_goal = false;
-    if (!verify_plan(sys_, checker_, goal_, nodes_[0].state, edges_to(v), options_.step, plan, in_goal) ||
-        !in_goal) {
-      ++stats_.rejected_solutions;
-      return false;
-    }
-    record_solution(result, std::move(plan), start_time_, options_);
-    return true;
+    return accept_solution(sys_, checker_, goal_, nodes_[0].state, edges_to(v), options_.step, result, start_time_,
+                           options_, stats_);
   }
 
   void approximate(PlanResult<S>& result, std::string& why) const {
     if (best_node_ == 0) return;
-    bool in_goal = false;
-    if (verify_plan(sys_, checker_, goal_, nodes_[0].state, edges_to(best_node_), options_.step, result, in_goal)) {
-      result.solved = true;
-      result.exact = false;
-    } else {
-      result.controls = ActionTrajectoryOf<S>();
-      why = "verification failed: the re-simulated plan to the point nearest the goal is not valid (" + why + ")";
-    }
+    approximate_solution(sys_, checker_, goal_, nodes_[0].state, edges_to(best_node_), options_.step, result, why);
   }
 
   const S& sys_;

@@ -229,15 +229,8 @@ private:
   }
 
   bool try_solution(PlanResult<S>& result) {
-    PlanResult<S> plan;
-    bool in_goal = false;
-    if (!verify_plan(sys_, checker_, goal_, path_[0].state, edges(path_.size() - 1), options_.step, plan, in_goal) ||
-        !in_goal) {
-      ++stats_.rejected_solutions;
-      return false;
-    }
-    record_solution(result, std::move(plan), start_time_, options_);
-    return true;
+    return accept_solution(sys_, checker_, goal_, path_[0].state, edges(path_.size() - 1), options_.step, result,
+                           start_time_, options_, stats_);  // verify.hpp
   }
 
   void approximate(PlanResult<S>& result, std::string& why) const {
@@ -252,14 +245,7 @@ private:
       }
     }
     if (best == 0) return;
-    bool in_goal = false;
-    if (verify_plan(sys_, checker_, goal_, path_[0].state, edges(best), options_.step, result, in_goal)) {
-      result.solved = true;
-      result.exact = false;
-    } else {
-      result.controls = ActionTrajectoryOf<S>();
-      why = "verification failed: the re-simulated plan to the point nearest the goal is not valid (" + why + ")";
-    }
+    approximate_solution(sys_, checker_, goal_, path_[0].state, edges(best), options_.step, result, why);
   }
 
   const S& sys_;

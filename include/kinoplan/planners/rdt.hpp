@@ -138,24 +138,6 @@ State sample_goal(const Goal& goal, Sampler& sampler) {
   return x;
 }
 
-/// The checks shared by the RDT planners: options, start (dimension, finite, valid), goal
-/// dimension. Returns x_I normalised.
-template <System S, class Checker>
-typename S::State checked_start(const S& sys, const Checker& checker, const typename S::State& start, const Goal& goal,
-                                const PlannerOptions& options, const char* where) {
-  options.validate(where);
-  check::dimension(start.size(), sys.state_dim(), where, "start");
-  check::finite(start, where, "start");
-  check::dimension(goal.dim(), sys.state_dim(), where, "goal");
-  typename S::State x0 = start;
-  sys.topology().normalize(x0);
-  if (!checker.is_valid(x0))
-    check::fail(where, "start is not valid (in collision, outside the bounds or violating a phase constraint)");
-  if (options.local_planner == LocalPlanner::random_control || options.random_controls > 0)
-    require_random_controls(sys.action_set(), where);
-  return x0;
-}
-
 /// A discrete-time model of the RDT: the fixed candidate controls, the primitive length in steps
 /// of h, and how many untried candidates are applied per extension.
 template <class Action>
@@ -280,7 +262,6 @@ public:
       if (ext.stopped) {
         done = accept(ext.vertex, result);
         if (done) why = "goal reached";
-        else ++stats_.rejected_solutions;
       }
     }
     if (!done) approximate(result, why);
@@ -327,18 +308,12 @@ private:
     }
   }
 
-  // Accepts vertex v (found in X_G) as the solution if its re-simulated plan is valid and ends
-  // in X_G. The re-simulation can differ from the tree's states by rounding (the step of a
-  // segment of n steps is (n h) / n), so a state on the boundary of X_G may fall outside; the
-  // search then goes on.
+  // Section 14.3.4 step 5 (verify.hpp): vertex v, found in X_G, is the solution if its
+  // re-simulated plan is valid and ends in X_G.
   bool accept(int v, PlanResult<S>& result) {
-    PlanResult<S> plan;
-    bool in_goal = false;
     const auto& tree = grower_.tree();
-    if (!verify_plan(sys_, checker_, goal_, tree.point(0), edges_to(tree, v), options_.step, plan, in_goal) || !in_goal)
-      return false;
-    record_solution(result, std::move(plan), clock_.start(), options_);  // verify.hpp
-    return true;
+    return accept_solution(sys_, checker_, goal_, tree.point(0), edges_to(tree, v), options_.step, result,
+                           clock_.start(), options_, stats_);
   }
 
   // No verified solution: the plan to the point of the graph nearest X_G (made a vertex), when it
@@ -347,13 +322,7 @@ private:
     if (best_point_ == 0) return;
     auto& tree = grower_.tree();
     const int end = tree.make_vertex(best_point_);
-    bool in_goal = false;
-    if (verify_plan(sys_, checker_, goal_, tree.point(0), edges_to(tree, end), options_.step, result, in_goal)) {
-      result.solved = true;
-      result.exact = in_goal;
-    } else {
-      why = "verification failed: the re-simulated plan to the point nearest the goal is not valid (" + why + ")";
-    }
+    approximate_solution(sys_, checker_, goal_, tree.point(0), edges_to(tree, end), options_.step, result, why);
   }
 
   const S& sys_;
@@ -431,7 +400,6 @@ public:
           if (ext.stopped && goal_.contains(forward_.tree().state(ext.vertex))) {
             done = accept(edges_to(forward_.tree(), ext.vertex), result);
             if (done) break;
-            ++stats_.rejected_solutions;
           }
           done = connect(ext, true, result);
           target = forward_.tree().state(ext.vertex);
@@ -499,32 +467,21 @@ private:
       const auto& bt = backward_.tree();
       for (int w = b; bt.vertex(w).parent >= 0; w = bt.vertex(w).parent)
         edges.emplace_back(bt.vertex(w).action, bt.vertex(w).steps);
-      if (accept(edges, result)) return true;
-      ++stats_.rejected_solutions;  // the gap did not close: the search goes on
+      if (accept(edges, result)) return true;  // else the gap did not close: the search goes on
     }
     return false;
   }
 
   bool accept(const std::vector<std::pair<Action, int>>& edges, PlanResult<S>& result) {
-    PlanResult<S> plan;
-    bool in_goal = false;
-    if (!verify_plan(sys_, checker_, goal_, forward_.tree().point(0), edges, options_.step, plan, in_goal) || !in_goal)
-      return false;
-    record_solution(result, std::move(plan), clock_.start(), options_);  // verify.hpp
-    return true;
+    return accept_solution(sys_, checker_, goal_, forward_.tree().point(0), edges, options_.step, result,
+                           clock_.start(), options_, stats_);  // verify.hpp
   }
 
   void approximate(PlanResult<S>& result, std::string& why) {
     if (best_point_ == 0) return;
     auto& tree = forward_.tree();
     const int end = tree.make_vertex(best_point_);
-    bool in_goal = false;
-    if (verify_plan(sys_, checker_, goal_, tree.point(0), edges_to(tree, end), options_.step, result, in_goal)) {
-      result.solved = true;
-      result.exact = in_goal;
-    } else {
-      why = "verification failed: the re-simulated plan to the point nearest the goal is not valid (" + why + ")";
-    }
+    approximate_solution(sys_, checker_, goal_, tree.point(0), edges_to(tree, end), options_.step, result, why);
   }
 
   // Both trees in one PlanTree: the forward tree's vertices, then the backward tree's (its root

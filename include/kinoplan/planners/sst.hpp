@@ -280,26 +280,15 @@ private:
   }
 
   // The edges root -> v.
-  std::vector<std::pair<Action, int>> edges_to(int v) const {
-    std::vector<std::pair<Action, int>> edges;
-    for (; v > 0; v = nodes_[static_cast<std::size_t>(v)].parent)
-      edges.emplace_back(nodes_[static_cast<std::size_t>(v)].action, nodes_[static_cast<std::size_t>(v)].steps);
-    std::reverse(edges.begin(), edges.end());
-    return edges;
-  }
+  std::vector<std::pair<Action, int>> edges_to(int v) const { return node_edges(nodes_, v); }  // verify.hpp
 
   // Section 14.3.4 step 5: node v (in X_G) becomes the solution only if its re-simulated plan is
   // valid and ends in X_G (rounding may put it just outside; then the search goes on).
   bool try_solution(int v, PlanResult<S>& result) {
-    PlanResult<S> plan;
-    bool in_goal = false;
-    if (!verify_plan(sys_, checker_, goal_, nodes_[0].state, edges_to(v), options_.step, plan, in_goal) ||
-        !in_goal) {
-      ++stats_.rejected_solutions;
+    if (!accept_solution(sys_, checker_, goal_, nodes_[0].state, edges_to(v), options_.step, result, start_time_,
+                         options_, stats_))
       return false;
-    }
     best_steps_ = nodes_[static_cast<std::size_t>(v)].cost;
-    record_solution(result, std::move(plan), start_time_, options_);
     return true;
   }
 
@@ -316,14 +305,7 @@ private:
       }
     }
     if (best == 0) return;
-    bool in_goal = false;
-    if (verify_plan(sys_, checker_, goal_, nodes_[0].state, edges_to(best), options_.step, result, in_goal)) {
-      result.solved = true;
-      result.exact = false;  // its node was not accepted as a solution
-    } else {
-      result.controls = ActionTrajectoryOf<S>();
-      why = "verification failed: the re-simulated plan to the point nearest the goal is not valid (" + why + ")";
-    }
+    approximate_solution(sys_, checker_, goal_, nodes_[0].state, edges_to(best), options_.step, result, why);
   }
 
   // The tree of the nodes still in it (V_active and V_inactive), root first, renumbered.

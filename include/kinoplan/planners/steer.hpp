@@ -762,27 +762,12 @@ private:
   double best_distance_ = std::numeric_limits<double>::infinity();
 };
 
-/// The argument checks of the steering planners (as rdt's); returns the normalised start.
-template <System S, class Checker>
-typename S::State steer_start(const char* where, const S& sys, const Checker& checker, const typename S::State& start,
-                              const Goal& goal, const PlannerOptions& options) {
-  options.validate(where);
-  check::dimension(start.size(), sys.state_dim(), where, "start");
-  check::finite(start, where, "start");
-  check::dimension(goal.dim(), sys.state_dim(), where, "goal");
-  typename S::State x0 = start;
-  sys.topology().normalize(x0);
-  if (!checker.is_valid(x0))
-    check::fail(where, "start is not valid (in collision, outside the bounds or violating a phase constraint)");
-  return x0;
-}
-
 template <template <class, class, class> class Run, System S, class Checker>
 PlanResult<S> run_steering_planner(const char* where, const S& sys, const Checker& checker,
                                    const typename S::State& start, const Goal& goal,
                                    const collision::StateBounds& sample_bounds, const PlannerOptions& options) {
   if constexpr (has_steering_v<S>) {
-    const typename S::State x0 = steer_start(where, sys, checker, start, goal, options);
+    const typename S::State x0 = detail::checked_start(sys, checker, start, goal, options, where);  // verify.hpp
     Run<S, Checker, typename SteeringFor<S>::type> run(where, sys, checker, x0, goal, sample_bounds, options);
     return run.run();
   } else {

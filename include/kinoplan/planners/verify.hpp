@@ -12,11 +12,13 @@
 /// PlanTree for plotting, with the swath states at the integration steps recomputed, and the
 /// check that random controls can be drawn from U.
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -86,6 +88,54 @@ void record_solution(PlanResult<S>& result, PlanResult<S>&& plan, std::chrono::s
   if (options.on_solution) options.on_solution(record);
 }
 
+/// Section 14.3.4 step 5 for a candidate solution, the plan of `edges` (root first): re-simulated
+/// from x0 and re-checked (verify_plan); when it is valid and ends in X_G it becomes the solution
+/// (record_solution), otherwise stats.rejected_solutions counts it (rounding may put a state on
+/// the boundary of X_G just outside) and the search goes on. Returns whether it was accepted.
+template <System S, class Checker>
+bool accept_solution(const S& sys, const Checker& checker, const Goal& goal, const typename S::State& x0,
+                     const std::vector<std::pair<typename S::Action, int>>& edges, double h, PlanResult<S>& result,
+                     std::chrono::steady_clock::time_point start_time, const PlannerOptions& options,
+                     PlannerStats& stats) {
+  PlanResult<S> plan;
+  bool in_goal = false;
+  if (!verify_plan(sys, checker, goal, x0, edges, h, plan, in_goal) || !in_goal) {
+    ++stats.rejected_solutions;
+    return false;
+  }
+  record_solution(result, std::move(plan), start_time, options);
+  return true;
+}
+
+/// No verified solution: the plan of `edges` (to the point of the graph nearest X_G) re-simulated
+/// and re-checked into `result` (solved, exact when it ends in X_G); when it is not valid, no plan
+/// is returned and `why` says so.
+template <System S, class Checker>
+void approximate_solution(const S& sys, const Checker& checker, const Goal& goal, const typename S::State& x0,
+                          const std::vector<std::pair<typename S::Action, int>>& edges, double h,
+                          PlanResult<S>& result, std::string& why) {
+  bool in_goal = false;
+  if (verify_plan(sys, checker, goal, x0, edges, h, result, in_goal)) {
+    result.solved = true;
+    result.exact = in_goal;
+  } else {
+    result.controls = ActionTrajectoryOf<S>();
+    why = "verification failed: the re-simulated plan to the point nearest the goal is not valid (" + why + ")";
+  }
+}
+
+/// The edges (action, steps) from the root, node 0, to node v of a tree kept as an array of nodes
+/// with `parent`, `action` and `steps` (the edge into the node), root first.
+template <class Nodes>
+auto node_edges(const Nodes& nodes, int v) {
+  using Action = std::decay_t<decltype(nodes[0].action)>;
+  std::vector<std::pair<Action, int>> edges;
+  for (; v > 0; v = nodes[static_cast<std::size_t>(v)].parent)
+    edges.emplace_back(nodes[static_cast<std::size_t>(v)].action, nodes[static_cast<std::size_t>(v)].steps);
+  std::reverse(edges.begin(), edges.end());
+  return edges;
+}
+
 /// A tree of motion primitives as a PlanTree: `count` vertices, vertex 0 the root; state(v),
 /// parent(v) (< v is not required, -1 for the root), action(v) and steps(v) (the edge into v lasts
 /// steps(v) * h). The swath of each edge (its states at the interior integration steps) is
@@ -129,6 +179,24 @@ void require_random_controls(const Set& set, std::string_view where) {
     if (set.values(i).empty() && !(std::isfinite(set.lower()(i)) && std::isfinite(set.upper()(i))))
       check::fail(where, "random controls need a bounded action set, coordinate " + std::to_string(i) +
                              " is unbounded");
+}
+
+/// The argument checks shared by the planners: options, start (dimension, finite, valid), goal
+/// dimension; messages name `where`. Returns x_I normalised.
+template <System S, class Checker>
+typename S::State checked_start(const S& sys, const Checker& checker, const typename S::State& start, const Goal& goal,
+                                const PlannerOptions& options, const char* where) {
+  options.validate(where);
+  check::dimension(start.size(), sys.state_dim(), where, "start");
+  check::finite(start, where, "start");
+  check::dimension(goal.dim(), sys.state_dim(), where, "goal");
+  typename S::State x0 = start;
+  sys.topology().normalize(x0);
+  if (!checker.is_valid(x0))
+    check::fail(where, "start is not valid (in collision, outside the bounds or violating a phase constraint)");
+  if (options.local_planner == LocalPlanner::random_control || options.random_controls > 0)
+    require_random_controls(sys.action_set(), where);
+  return x0;
 }
 
 }  // namespace kinoplan::planners::detail
