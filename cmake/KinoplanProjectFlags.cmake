@@ -22,7 +22,7 @@ if(KINOPLAN_NATIVE_ARCH)
       # so still checks the same code for real out-of-bounds accesses.
       set(_kinoplan_false_positives -Wno-array-bounds -Wno-stringop-overflow -Wno-stringop-overread)
       target_compile_options(kinoplan_project_flags INTERFACE ${_kinoplan_false_positives})
-      # The Python module is linked with LTO, where these warnings are emitted again.
+      # A build linked with LTO (CMAKE_INTERPROCEDURAL_OPTIMIZATION) emits these warnings again.
       target_link_options(kinoplan_project_flags INTERFACE ${_kinoplan_false_positives})
     endif()
   else()
