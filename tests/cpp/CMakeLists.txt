@@ -43,7 +43,7 @@ endif()
 catch_discover_tests(kinoplan_nn_tests)
 
 # Planners under differential constraints (Section 14.4): plans re-simulated and re-checked here.
-add_executable(kinoplan_planner_tests test_rdt.cpp test_rdt_variants.cpp)
+add_executable(kinoplan_planner_tests test_rdt.cpp test_rdt_variants.cpp test_metric.cpp)
 target_link_libraries(kinoplan_planner_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_project_flags)
 catch_discover_tests(kinoplan_planner_tests)
 

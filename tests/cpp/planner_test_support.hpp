@@ -53,12 +53,16 @@ void with_checker(const kp::io::Scenario& scenario, F&& f) {
   });
 }
 
-// A built-in scenario; "name/speeds" gives its simple car the speeds named ("bug_trap/reeds_shepp").
+// A built-in scenario; "name/speeds" gives its simple car the speeds named ("bug_trap/reeds_shepp"),
+// or replaces its system by a simple car with those speeds.
 inline kp::io::Scenario scenario_named(const std::string& spec) {
   const auto slash = spec.find('/');
   kp::io::Scenario scenario = kp::io::builtin_scenario(spec.substr(0, slash));
   if (slash != std::string::npos) {
-    kp::systems::SimpleCarParameters p = std::get<kp::systems::SimpleCar>(scenario.system).parameters();
+    // A scenario of another system gets the default simple car (as kinoplan-bench plan does for
+    // "narrow_corridor/reeds_shepp").
+    const auto* car = std::get_if<kp::systems::SimpleCar>(&scenario.system);
+    kp::systems::SimpleCarParameters p = car ? car->parameters() : kp::systems::SimpleCarParameters{};
     p.speeds = kp::systems::car_speeds(spec.substr(slash + 1));
     scenario.system = kp::systems::SimpleCar(p);
   }

@@ -251,6 +251,24 @@ public:
     return v.best;
   }
 
+  /// The active point minimising another distance `exact(id, best)` to x (ties: the smaller id),
+  /// or {-1, inf} when there is none. Exact when that distance dominates the topology metric:
+  /// exact(id) >= scale * rho(point(id), x) for every stored point, scale > 0 (e.g. a Dubins
+  /// length, at least the planar distance and rho times the heading change: planners/metric.hpp).
+  /// Subtrees and points are then skipped when scale times their lower bound of rho cannot
+  /// beat the best exact distance so far, and `exact` is evaluated only for the points that can.
+  /// `best` is the best distance so far: `exact` may return +inf instead of the distance when it
+  /// can tell, from a cheaper bound, that the distance exceeds `best`.
+  template <class D, class Exact>
+  Neighbor nearest_dominating(const Eigen::MatrixBase<D>& x, double scale, Exact&& exact) const {
+    validate(x, "KdTree::nearest_dominating");
+    if (!(scale > 0.0) || !std::isfinite(scale))
+      check::fail("KdTree::nearest_dominating", "scale must be positive and finite, got " + check::format_number(scale));
+    DominatingVisitor<Exact> v{exact, 1.0 / scale, {}};
+    search(x, v);
+    return v.best;
+  }
+
   /// The k active points nearest to x (fewer if there are fewer), sorted by `closer`.
   template <class D>
   void k_nearest(const Eigen::MatrixBase<D>& x, int k, std::vector<Neighbor>& out) const {
@@ -307,6 +325,23 @@ private:
     double radius2() const { return best.distance * best.distance; }
     void offer(int id, double d) {
       if (closer({id, d}, best)) best = {id, d};
+    }
+  };
+  // Candidates come with their topology distance d; `exact` is called only when scale d (a
+  // lower bound of the exact distance) could still beat the best one.
+  template <class Exact>
+  struct DominatingVisitor {
+    Exact& exact;
+    double inverse_scale;
+    Neighbor best;
+    double radius2() const {
+      const double r = best.distance * inverse_scale;
+      return r * r;
+    }
+    void offer(int id, double d) {
+      if (d * (1.0 - relative_slack) > best.distance * inverse_scale) return;
+      const Neighbor c{id, static_cast<double>(exact(id, best.distance))};
+      if (closer(c, best)) best = c;
     }
   };
   struct KNearestVisitor {

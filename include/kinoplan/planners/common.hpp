@@ -96,6 +96,16 @@ struct PlannerOptions {
   /// trajectory may even be clipped early to avoid overshooting alpha(i)"); candidates are then
   /// ranked by the nearest state along them instead of their end state.
   bool clip_at_sample = true;
+  /// When true, the RDT family (rrt, rrt-random, birrt, rrt-rc) measures nearness with the
+  /// system's exact optimal-curve cost where there is one (Dubins or Reeds-Shepp length of the
+  /// simple car, Balkcom-Mason time of the differential drive in wheel form: planners/metric.hpp);
+  /// else with the weighted topology metric. Off by default: measured with kinoplan-bench plan
+  /// (docs/planners.md), the curves cut the RDT's iterations on parallel parking 15-fold but cost
+  /// more per iteration than they save on every scenario of the cars suite.
+  bool curve_metric = false;
+  /// With a curve metric: the nearest point of the swath under the curve is sought among this
+  /// many nearest under the topology metric (approximate); 0 = exact (KdTree::nearest_dominating).
+  int curve_candidates = 0;
   /// Called by the planner's thread about every `progress_interval` seconds and once when it
   /// returns (for progress bars; may be empty). It must not throw.
   std::function<void(const PlannerProgress&)> progress;
@@ -155,6 +165,9 @@ struct PlannerOptions {
       check::fail(where, "max_candidates must be positive, got " + std::to_string(max_candidates));
     if (grid_candidates < 1)
       check::fail(where, "grid_candidates must be positive, got " + std::to_string(grid_candidates));
+    if (curve_candidates < 0)
+      check::fail(where, "curve_candidates must be non-negative (0: exact nearest), got " +
+                             std::to_string(curve_candidates));
     if (random_controls < 0)
       check::fail(where, "random_controls must be non-negative, got " + std::to_string(random_controls));
     if (random_controls > 1000)

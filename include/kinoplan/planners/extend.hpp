@@ -26,6 +26,7 @@
 #include "kinoplan/core/sampler.hpp"
 #include "kinoplan/core/topology.hpp"
 #include "kinoplan/planners/common.hpp"
+#include "kinoplan/planners/metric.hpp"
 #include "kinoplan/planners/tree.hpp"
 #include "kinoplan/sim/integrators.hpp"
 
@@ -125,11 +126,12 @@ public:
 
   /// A tree holding only `root`, with the discrete-time model 0: the fixed candidate controls
   /// `fixed` (may be empty when only random controls are used) and primitives of `steps` steps
-  /// of options.step.
+  /// of options.step. `metric` is rho(tree point, target) for the nearest point and the LPM.
   TreeExtender(const S& sys, const Checker& checker, const State& root, const PlannerOptions& options,
-               RandomSampler<State>& random, PlannerStats& stats, std::vector<Action> fixed, int steps,
-               int per_extension)
+               RandomSampler<State>& random, PlannerStats& stats, RdtMetric<State> metric, std::vector<Action> fixed,
+               int steps, int per_extension)
       : sys_(sys), checker_(checker), options_(options), random_(random), stats_(stats), topology_(sys.topology()),
+        metric_(std::move(metric)),
         tree_(sys.topology(), root, zero_vector<Action>(sys.action_dim()), options.step) {
     add_model(std::move(fixed), steps, per_extension);
   }
@@ -188,6 +190,8 @@ public:
   SearchTree<State, Action>& tree() { return tree_; }
   const SearchTree<State, Action>& tree() const { return tree_; }
   int steps() const { return model_ref().steps; }
+  /// The active point of the swath nearest to x under the tree's metric, or id -1 (Figure 14.19, line 3).
+  nn::Neighbor nearest(const State& x) const { return tree_.nearest(x, metric_); }
   std::size_t candidate_count() const { return model_ref().fixed.size(); }
 
   /// The LPM from point `pid` toward `alpha` and the insertion of the best candidate's
@@ -228,7 +232,8 @@ public:
       tree_.deactivate(pid);
       return out;
     }
-    // Apply each candidate for Delta t (no collision checking yet) and score it by rho to alpha.
+    // Apply each candidate for Delta t (no collision checking yet) and score it by rho to alpha
+    // (the tree's metric).
     RK4 integrator;
     const double duration = steps * options_.step;
     for (std::size_t c = 0; c < count; ++c) {
@@ -239,6 +244,9 @@ public:
       stats_.propagations += static_cast<std::uint64_t>(steps);
       Candidate& cand = candidates_[c];
       if (options_.clip_at_sample) {
+        // Clipped at the state nearest alpha; with a curve metric "nearest" along the primitive
+        // is judged by the topology metric (the curve costs a few microseconds per state) and the
+        // clipped state is scored by the curve.
         cand.score = std::numeric_limits<double>::infinity();
         for (int k = 1; k <= steps; ++k) {
           const double d = topology_.distance(path[k], alpha);
@@ -247,8 +255,9 @@ public:
             cand.steps = k;
           }
         }
+        if (metric_.curve()) cand.score = metric_(path[cand.steps], alpha);
       } else {
-        cand.score = topology_.distance(path[steps], alpha);
+        cand.score = metric_(path[steps], alpha);
         cand.steps = steps;
       }
       order_[c] = c;
@@ -336,6 +345,7 @@ private:
   RandomSampler<State>& random_;
   PlannerStats& stats_;
   Topology topology_;
+  RdtMetric<State> metric_;
   SearchTree<State, Action> tree_;
   std::vector<Model> models_;
   int current_ = 0;

@@ -13,8 +13,10 @@
 /// - alpha: uniform random states in the sample bounds (angles over (-pi, pi], quaternion blocks
 ///   uniform on S^3: core/sampler.hpp), with probability goal_bias a state drawn inside X_G.
 /// - NEAREST: exact nearest point among the vertices and the intermediate points of every edge at
-///   the integration-step boundaries (the approximate swath, tree.hpp), under the weighted
-///   topology metric of the system (Topology::distance), by nn::KdTree.
+///   the integration-step boundaries (the approximate swath, tree.hpp), by nn::KdTree, under the
+///   tree's metric rho (metric.hpp): the Dubins / Reeds-Shepp length or Balkcom-Mason time for
+///   the wheeled systems that have one (PlannerOptions::curve_metric), else the weighted topology
+///   metric of the system (Topology::distance). The LPM ranks its candidates by the same rho.
 /// - LPM (PlannerOptions::local_planner): the best control of a candidate set over Delta t, or a
 ///   random control ("rrt-random"). The candidates are U_d (action_set().discrete()) when the
 ///   system offers one, else the grid {lower, middle, upper} of each coordinate of the box U (the
@@ -168,10 +170,10 @@ DiscreteTimeModel<typename S::Action> discrete_time_model(const S& sys, const Pl
 template <System S, class Checker>
 TreeExtender<S, Checker> make_extender(const S& sys, const Checker& checker, const typename S::State& root,
                                        const PlannerOptions& options, RandomSampler<typename S::State>& random,
-                                       PlannerStats& stats, const char* where) {
+                                       PlannerStats& stats, RdtMetric<typename S::State> metric, const char* where) {
   auto model = discrete_time_model(sys, options, 0, where);
-  return TreeExtender<S, Checker>(sys, checker, root, options, random, stats, std::move(model.fixed), model.steps,
-                                  model.per_extension);
+  return TreeExtender<S, Checker>(sys, checker, root, options, random, stats, std::move(metric), std::move(model.fixed),
+                                  model.steps, model.per_extension);
 }
 
 /// Bookkeeping of the RDT runs: clock, limits, statistics, progress, and the point of the
@@ -231,7 +233,7 @@ public:
          const collision::StateBounds& sample_bounds, const PlannerOptions& options, bool refine, const char* where)
       : sys_(sys), checker_(checker), goal_(goal), options_(options), where_(where), refine_(refine), clock_(options_),
         sampler_(sample_topology(sys.topology(), sample_bounds, where), options.seed),
-        grower_(make_extender(sys, checker, x0, options_, sampler_, stats_, where)) {
+        grower_(make_extender(sys, checker, x0, options_, sampler_, stats_, rdt_metric(sys, options_, false), where)) {
     best_distance_ = goal_.distance(grower_.tree().point(0));
   }
 
@@ -250,7 +252,7 @@ public:
       const State alpha = options_.goal_bias > 0.0 && sampler_.uniform() < options_.goal_bias
                               ? sample_goal<State>(goal_, sampler_)
                               : sampler_.sample();
-      const nn::Neighbor near = tree.nearest(alpha);  // Figure 14.19, line 3
+      const nn::Neighbor near = grower_.nearest(alpha);  // Figure 14.19, line 3
       if (near.id < 0) {
         if (refine_ && grower_.model_count() > 1) continue;  // other models may have primitives left
         why = "no extensible point left";
@@ -364,8 +366,9 @@ public:
       : sys_(sys), reversed_(sys), checker_(checker), goal_(goal), options_(options), clock_(options_),
         topology_(sys.topology()), sampling_(sample_topology(sys.topology(), sample_bounds, where)),
         sampler_(sampling_, options.seed),
-        forward_(make_extender(sys, checker, x0, options_, sampler_, stats_, where)),
-        backward_(make_extender(reversed_, checker, goal_root(), options_, sampler_, stats_, where)) {
+        forward_(make_extender(sys, checker, x0, options_, sampler_, stats_, rdt_metric(sys, options_, false), where)),
+        backward_(make_extender(reversed_, checker, goal_root(), options_, sampler_, stats_, rdt_metric(sys, options_, true),
+                                where)) {
     best_distance_ = goal_.distance(forward_.tree().point(0));
   }
 
@@ -388,7 +391,7 @@ public:
       State target = alpha;
       for (int turn = 0; turn < 2 && !done; ++turn) {
         const bool forward_turn = (turn == 0) == forward_explores;
-        const auto near = forward_turn ? forward_.tree().nearest(target) : backward_.tree().nearest(target);
+        const auto near = forward_turn ? forward_.nearest(target) : backward_.nearest(target);
         if (near.id < 0) continue;
         const bool follows = turn == 1;
         const State goal_point = target;

@@ -97,6 +97,8 @@ public:
   using Action = Eigen::Vector2d;
   using Path = Maneuver<Action, curves::CurvePath::max_segments>;
 
+  /// A Dubins car of unit speed, steering angle 0.6 and turning radius 1 (placeholder state).
+  CarSteering() = default;
   CarSteering(const systems::SimpleCar& car, std::string_view where) {
     const systems::SimpleCarParameters& p = car.parameters();
     switch (p.speeds) {
@@ -133,6 +135,9 @@ public:
     }
     return out;
   }
+  /// Constants (a, b) with cost(x0, x1) >= a |p1 - p0| and >= b |wrap(theta1 - theta0)|: the car
+  /// covers at most v per second and turns at most v / rho (a = 1 / v, b = rho / v).
+  std::array<double, 2> lower_bound_rates() const { return {1.0 / speed_, radius_ / speed_}; }
   bool symmetric() const { return family_ != curves::Family::dubins; }
   /// The maneuver retracing `m` backwards (symmetric families only): it ends where `m` starts.
   Path reversed(const Path& m) const {
@@ -159,6 +164,8 @@ public:
   using Action = Eigen::Vector2d;
   using Path = Maneuver<Action, curves::CurvePath::max_segments>;
 
+  /// A drive of unit wheel radius, axle length and wheel speed (placeholder state).
+  DriveSteering() = default;
   DriveSteering(const systems::DifferentialDrive& drive, std::string_view where) {
     const systems::DifferentialDriveParameters& p = drive.parameters();
     if (p.form != systems::DriveForm::wheels)
@@ -188,6 +195,12 @@ public:
       out.push(u, path.segment_duration(i) / w);
     }
     return out;
+  }
+  /// Constants (a, b) with cost(x0, x1) >= a |p1 - p0| and >= b |wrap(theta1 - theta0)|: by
+  /// (13.16) the speed is at most r w and the turning rate at most 2 r w / L.
+  std::array<double, 2> lower_bound_rates() const {
+    const double v = geometry_.wheel_radius * speed_;
+    return {1.0 / v, geometry_.axle_length / (2.0 * v)};
   }
   bool symmetric() const { return true; }
   Path reversed(const Path& m) const {

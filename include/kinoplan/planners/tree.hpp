@@ -78,6 +78,24 @@ public:
 
   /// The nearest point of the swath to x (active points only).
   nn::Neighbor nearest(const State& x) const { return kd_.nearest(x); }
+  /// The point of the swath nearest to x under a metric that dominates the topology metric
+  /// (planners/metric.hpp; KdTree::nearest_dominating).
+  template <class Metric>
+  nn::Neighbor nearest(const State& x, const Metric& metric) const {
+    if (!metric.curve()) return kd_.nearest(x);
+    if (const int k = metric.candidates(); k > 0) {
+      // Approximate: the best under the metric of the k nearest under the topology metric.
+      kd_.k_nearest(x, k, scratch_);
+      nn::Neighbor best;
+      for (const nn::Neighbor& n : scratch_) {
+        const nn::Neighbor c{n.id, metric.bounded(point(n.id), x, best.distance)};
+        if (nn::closer(c, best)) best = c;
+      }
+      return best;
+    }
+    return kd_.nearest_dominating(x, metric.dominance(),
+                                  [&](int id, double best) { return metric.bounded(point(id), x, best); });
+  }
   /// Removes a point from nearest-neighbour answers (it has nothing left to try).
   void deactivate(int id) { kd_.deactivate(id); }
   /// Returns a deactivated point to the nearest-neighbour answers (new candidates to try).
@@ -172,6 +190,7 @@ private:
   }
 
   nn::KdTree<State::RowsAtCompileTime> kd_;
+  mutable std::vector<nn::Neighbor> scratch_;  // k_nearest answers of nearest(x, metric)
   double h_;
   std::vector<Vertex> vertices_;
   std::vector<State> points_;
