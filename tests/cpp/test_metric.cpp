@@ -1,11 +1,13 @@
-// The curve metrics of the RDT family (include/kinoplan/planners/metric.hpp): the lower bounds
-// behind their dominance of the topology metric hold on random pose pairs (so the kd-tree's
-// pruning is sound), nearest points under them equal a brute-force scan with the exact costs,
-// and the RDT measuring with them plans valid, re-simulated paths.
+// NEAREST of the RDT family. The curve metrics (include/kinoplan/planners/metric.hpp): the lower
+// bounds behind their dominance of the topology metric hold on random pose pairs (so the
+// kd-tree's pruning is sound), nearest points under them equal a brute-force scan with the exact
+// costs, and the RDT measuring with them plans valid, re-simulated paths. The swath resolution
+// (tree.hpp, swath_stride): NEAREST equals a brute-force scan over exactly the indexed points.
 #include <catch2/catch.hpp>
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstdint>
 #include <random>
 #include <string>
 #include <vector>
@@ -16,6 +18,7 @@
 #include "kinoplan/nn/kdtree.hpp"
 #include "kinoplan/planners/metric.hpp"
 #include "kinoplan/planners/rdt.hpp"
+#include "kinoplan/planners/tree.hpp"
 #include "planner_test_support.hpp"
 
 namespace kp = kinoplan;
@@ -221,4 +224,49 @@ TEST_CASE("the RDT plans with and without curve metrics", "[metric][rdt]") {
       });
     }
   }
+}
+
+TEST_CASE("the indexed swath: the root and every stride-th state along each edge, and nothing else", "[metric][rdt]") {
+  using Tree = kp::planners::SearchTree<Eigen::Vector2d, Eigen::Matrix<double, 1, 1>>;
+  const kp::Topology topology(2);
+  for (const int stride : {1, 3, 10}) {
+    Tree tree(topology, Eigen::Vector2d::Zero(), Eigen::Matrix<double, 1, 1>::Zero(), 0.1, stride);
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::vector<bool> expected_indexed{true};  // the root
+    for (int e = 0; e < 200; ++e) {
+      const int parent = static_cast<int>(rng() % static_cast<std::uint64_t>(tree.vertex_count()));
+      const int steps = 4 + static_cast<int>(rng() % 8);
+      std::vector<Eigen::Vector2d> path{tree.state(parent)};
+      const Eigen::Vector2d velocity(u(rng), u(rng));
+      for (int k = 1; k <= steps; ++k) path.push_back(path.back() + 0.1 * velocity);
+      tree.add_edge(parent, Eigen::Matrix<double, 1, 1>::Zero(), -1, path, steps);
+      for (int k = 1; k <= steps; ++k) expected_indexed.push_back(k % stride == 0);
+    }
+    REQUIRE(tree.point_count() == static_cast<int>(expected_indexed.size()));
+    for (int id = 0; id < tree.point_count(); ++id) REQUIRE(tree.is_indexed(id) == expected_indexed[static_cast<std::size_t>(id)]);
+    for (int id = 0; id < tree.point_count(); id += 7) tree.deactivate(id);
+    for (int q = 0; q < 300; ++q) {
+      const Eigen::Vector2d x(2.0 * u(rng), 2.0 * u(rng));
+      kp::nn::Neighbor brute;
+      for (int id = 0; id < tree.point_count(); ++id)
+        if (expected_indexed[static_cast<std::size_t>(id)] && id % 7 != 0) {
+          const kp::nn::Neighbor c{id, (tree.point(id) - x).norm()};
+          if (kp::nn::closer(c, brute)) brute = c;
+        }
+      const kp::nn::Neighbor found = tree.nearest(x);
+      REQUIRE(found.id == brute.id);
+      REQUIRE(found.distance == Approx(brute.distance).epsilon(1e-14));
+    }
+  }
+  REQUIRE_THROWS_WITH(Tree(topology, Eigen::Vector2d::Zero(), Eigen::Matrix<double, 1, 1>::Zero(), 0.1, 0),
+                      Catch::Contains("swath_stride must be positive"));
+  // The automatic resolution: every step with U_d (the Dubins car) or when refining (rrt-rc), the
+  // primitive's length without (the point mass's continuous U), or as given.
+  kp::planners::PlannerOptions options;
+  REQUIRE(kp::planners::detail::swath_stride(car(CarSpeeds::dubins), options, 10, false) == 1);
+  REQUIRE(kp::planners::detail::swath_stride(kp::systems::IntegratorChain<2, 2>(), options, 10, false) == 10);
+  REQUIRE(kp::planners::detail::swath_stride(kp::systems::IntegratorChain<2, 2>(), options, 10, true) == 1);
+  options.swath_stride = 4;
+  REQUIRE(kp::planners::detail::swath_stride(kp::systems::IntegratorChain<2, 2>(), options, 10, false) == 4);
 }

@@ -84,6 +84,7 @@ TEST_CASE("RDT edge splitting keeps every vertex and swath state on the re-simul
   for (const std::string name : {"empty", "point_mass_polygons"}) {
     PlannerOptions options = test_options(3);
     options.max_iterations = 1500;  // a bushy tree, whether or not it is solved by then
+    options.swath_stride = 1;       // every intermediate state can be split at
     options.goal_bias = 0.0;
     plan_scenario(name, options, [&](const auto&, const auto& sys, const auto&, const auto& x0, const auto& result) {
       INFO(name << ": " << result.stats.nodes << " nodes, " << result.stats.splits << " splits");

@@ -183,6 +183,11 @@ TEST_CASE("plans of the second-order car are not refused for states on its speed
   // seeds failed with thousands of refused plans.
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
     PlannerOptions options = variant_options(seed);
+    // The full swath, as when this was measured: with vertices only (the default for this
+    // continuous U) the tree retries the same vertices on the goal's speed bound more often, and
+    // each retry may flip there again (re-simulation merges equal actions into one segment, whose
+    // substep (n h) / n can differ from the tree's (k h) / k by an ulp).
+    options.swath_stride = 1;
     on_scenario("second_order_car", [&](const auto& scenario, const auto& sys, const auto& checker, const auto& x0) {
       const auto result = kp::planners::rdt(sys, checker, x0, scenario.goal, scenario.bounds, options);
       INFO("seed " << seed << ": " << result.message << ", " << result.stats.rejected_solutions << " refused");

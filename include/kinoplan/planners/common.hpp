@@ -96,6 +96,16 @@ struct PlannerOptions {
   /// trajectory may even be clipped early to avoid overshooting alpha(i)"); candidates are then
   /// ranked by the nearest state along them instead of their end state.
   bool clip_at_sample = true;
+  /// Resolution of the RDT family's indexed swath (tree.hpp): along each edge the states at
+  /// multiples of this many steps from its start are the candidates for NEAREST (>= 0). 0 =
+  /// automatic: every step when the system gives U_d (a vertex runs out of untried primitives,
+  /// and the interior points of its edges keep the tree extensible) and for rrt-rc, else (a grid
+  /// of a continuous U, or random controls) the primitive's length: the ends of whole
+  /// primitives, not the ends of edges cut short by an obstacle, from which extensions mostly
+  /// collide. Measured with kinoplan-bench plan (docs/planners.md): the point mass 2.2x, the
+  /// second-order car 1.1x and the spacecraft 2.6x faster than with every step; parking and the
+  /// bug trap need every step.
+  int swath_stride = 0;
   /// When true, the RDT family (rrt, rrt-random, birrt, rrt-rc) measures nearness with the
   /// system's exact optimal-curve cost where there is one (Dubins or Reeds-Shepp length of the
   /// simple car, Balkcom-Mason time of the differential drive in wheel form: planners/metric.hpp);
@@ -165,6 +175,8 @@ struct PlannerOptions {
       check::fail(where, "max_candidates must be positive, got " + std::to_string(max_candidates));
     if (grid_candidates < 1)
       check::fail(where, "grid_candidates must be positive, got " + std::to_string(grid_candidates));
+    if (swath_stride < 0)
+      check::fail(where, "swath_stride must be non-negative (0: automatic), got " + std::to_string(swath_stride));
     if (curve_candidates < 0)
       check::fail(where, "curve_candidates must be non-negative (0: exact nearest), got " +
                              std::to_string(curve_candidates));

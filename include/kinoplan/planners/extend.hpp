@@ -108,6 +108,15 @@ Action random_control(const Set& set, Uniform&& uniform) {
   return u;
 }
 
+/// The swath resolution of a tree of `sys` with primitives of `steps` steps: options.swath_stride,
+/// or when 0, every step if the system gives U_d or the primitives will be refined (`refine`:
+/// rrt-rc's shorter models), else the primitive's length (PlannerOptions::swath_stride).
+template <class S>
+int swath_stride(const S& sys, const PlannerOptions& options, int steps, bool refine) {
+  if (options.swath_stride > 0) return options.swath_stride;
+  return sys.action_set().discrete().empty() && !refine ? std::max(1, steps) : 1;
+}
+
 /// A tree grown by the LPM of Section 14.4.3 (see the file comment). S may be a ReversedSystem.
 template <System S, class Checker, class State = typename S::State>
 class TreeExtender {
@@ -126,13 +135,14 @@ public:
 
   /// A tree holding only `root`, with the discrete-time model 0: the fixed candidate controls
   /// `fixed` (may be empty when only random controls are used) and primitives of `steps` steps
-  /// of options.step. `metric` is rho(tree point, target) for the nearest point and the LPM.
+  /// of options.step. `metric` is rho(tree point, target) for the nearest point and the LPM;
+  /// `swath_stride` the resolution of the indexed swath (tree.hpp).
   TreeExtender(const S& sys, const Checker& checker, const State& root, const PlannerOptions& options,
                RandomSampler<State>& random, PlannerStats& stats, RdtMetric<State> metric, std::vector<Action> fixed,
-               int steps, int per_extension)
+               int steps, int per_extension, int swath_stride)
       : sys_(sys), checker_(checker), options_(options), random_(random), stats_(stats), topology_(sys.topology()),
         metric_(std::move(metric)),
-        tree_(sys.topology(), root, zero_vector<Action>(sys.action_dim()), options.step) {
+        tree_(sys.topology(), root, zero_vector<Action>(sys.action_dim()), options.step, swath_stride) {
     add_model(std::move(fixed), steps, per_extension);
   }
 
@@ -180,6 +190,7 @@ public:
     m.known_points = points;
     if (models_.size() > 1)
       for (int id = 0; id < points; ++id) {
+        if (!tree_.is_indexed(id)) continue;  // never a NEAREST answer (swath_stride)
         const bool active = !exhausted(id);
         if (active != tree_.is_active(id)) active ? tree_.activate(id) : tree_.deactivate(id);
       }

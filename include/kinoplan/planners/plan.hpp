@@ -69,6 +69,7 @@ inline const std::vector<PlannerOptionField>& planner_option_fields() {
       {"random_controls", &O::random_controls},
       {"obstacle_fraction", &O::obstacle_fraction},
       {"clip_at_sample", &O::clip_at_sample},
+      {"swath_stride", &O::swath_stride},
       {"curve_metric", &O::curve_metric},
       {"curve_candidates", &O::curve_candidates},
       {"progress_interval", &O::progress_interval},

@@ -170,10 +170,12 @@ DiscreteTimeModel<typename S::Action> discrete_time_model(const S& sys, const Pl
 template <System S, class Checker>
 TreeExtender<S, Checker> make_extender(const S& sys, const Checker& checker, const typename S::State& root,
                                        const PlannerOptions& options, RandomSampler<typename S::State>& random,
-                                       PlannerStats& stats, RdtMetric<typename S::State> metric, const char* where) {
+                                       PlannerStats& stats, RdtMetric<typename S::State> metric, bool refine,
+                                       const char* where) {
   auto model = discrete_time_model(sys, options, 0, where);
+  const int stride = swath_stride(sys, options, model.steps, refine);
   return TreeExtender<S, Checker>(sys, checker, root, options, random, stats, std::move(metric), std::move(model.fixed),
-                                  model.steps, model.per_extension);
+                                  model.steps, model.per_extension, stride);
 }
 
 /// Bookkeeping of the RDT runs: clock, limits, statistics, progress, and the point of the
@@ -233,7 +235,8 @@ public:
          const collision::StateBounds& sample_bounds, const PlannerOptions& options, bool refine, const char* where)
       : sys_(sys), checker_(checker), goal_(goal), options_(options), where_(where), refine_(refine), clock_(options_),
         sampler_(sample_topology(sys.topology(), sample_bounds, where), options.seed),
-        grower_(make_extender(sys, checker, x0, options_, sampler_, stats_, rdt_metric(sys, options_, false), where)) {
+        grower_(make_extender(sys, checker, x0, options_, sampler_, stats_, rdt_metric(sys, options_, false), refine,
+                              where)) {
     best_distance_ = goal_.distance(grower_.tree().point(0));
   }
 
@@ -366,9 +369,10 @@ public:
       : sys_(sys), reversed_(sys), checker_(checker), goal_(goal), options_(options), clock_(options_),
         topology_(sys.topology()), sampling_(sample_topology(sys.topology(), sample_bounds, where)),
         sampler_(sampling_, options.seed),
-        forward_(make_extender(sys, checker, x0, options_, sampler_, stats_, rdt_metric(sys, options_, false), where)),
+        forward_(make_extender(sys, checker, x0, options_, sampler_, stats_, rdt_metric(sys, options_, false), false,
+                               where)),
         backward_(make_extender(reversed_, checker, goal_root(), options_, sampler_, stats_, rdt_metric(sys, options_, true),
-                                where)) {
+                                false, where)) {
     best_distance_ = goal_.distance(forward_.tree().point(0));
   }
 

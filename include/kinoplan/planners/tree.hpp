@@ -6,7 +6,12 @@
 /// points (the approximate swath of Section 14.4.3, "Efficiently finding nearest points"; Figure
 /// 5.22). Vertices and intermediate points are indexed together in one nearest-neighbour
 /// structure (nn::KdTree under the topology metric), so NEAREST(S(G), alpha) of Figure 14.19 is
-/// one query.
+/// one query. The swath's resolution is `swath_stride`: the root and, along each edge as it is
+/// inserted, the states at multiples of the stride steps from its start are indexed (1: every
+/// state; the primitive's length: the ends of whole primitives, the reachability tree of the
+/// discrete-time model, Section 14.2.2); the other states (inside edges, and the ends of edges
+/// cut short by an obstacle, the goal or clipping at the sample) are stored, for splitting,
+/// plans and plotting, but never returned by NEAREST.
 ///
 /// Edge splitting (Figure 14.20; Section 14.3.4 step 4): when a point inside an edge is chosen for
 /// expansion, the edge (p -> c, u, n steps) becomes two edges with the same action, (p -> m, u, k)
@@ -15,8 +20,8 @@
 /// exactly those of the new edge p -> m, and its remaining states are those of m -> c integrated
 /// from m: splitting changes no state (up to the rounding of re-simulation with step (k h) / k).
 ///
-/// Point ids (those of the KdTree) are stable; a point that becomes a vertex by a split keeps its
-/// id. Allocation happens per inserted edge, never per query.
+/// Point ids are stable; a point that becomes a vertex by a split keeps its id. Allocation happens
+/// per inserted edge, never per query.
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -53,10 +58,13 @@ public:
     std::vector<int> swath; ///< point ids of the edge's intermediate states, steps 1 .. steps - 1
   };
 
-  /// A tree holding only the root x0. `h` is the integration step (edge durations are steps * h).
-  SearchTree(const Topology& topology, const State& x0, const Action& zero_action, double h)
-      : kd_(topology), h_(h) {
+  /// A tree holding only the root x0. `h` is the integration step (edge durations are steps * h);
+  /// `swath_stride` >= 1 the resolution of the indexed swath (see the file comment).
+  SearchTree(const Topology& topology, const State& x0, const Action& zero_action, double h, int swath_stride = 1)
+      : kd_(topology), h_(h), stride_(swath_stride) {
     check::positive(h, "SearchTree", "h");
+    if (swath_stride < 1)
+      check::fail("SearchTree", "swath_stride must be positive, got " + std::to_string(swath_stride));
     Vertex root;
     root.action = zero_action;
     root.point = add_point(x0, 0, 0);
@@ -76,31 +84,44 @@ public:
     return r.step == vertex(r.vertex).steps ? r.vertex : -1;
   }
 
-  /// The nearest point of the swath to x (active points only).
-  nn::Neighbor nearest(const State& x) const { return kd_.nearest(x); }
+  /// The nearest indexed point of the swath to x (active points only).
+  nn::Neighbor nearest(const State& x) const { return to_point(kd_.nearest(x)); }
   /// The point of the swath nearest to x under a metric that dominates the topology metric
   /// (planners/metric.hpp; KdTree::nearest_dominating).
   template <class Metric>
   nn::Neighbor nearest(const State& x, const Metric& metric) const {
-    if (!metric.curve()) return kd_.nearest(x);
+    if (!metric.curve()) return nearest(x);
     if (const int k = metric.candidates(); k > 0) {
       // Approximate: the best under the metric of the k nearest under the topology metric.
       kd_.k_nearest(x, k, scratch_);
       nn::Neighbor best;
       for (const nn::Neighbor& n : scratch_) {
-        const nn::Neighbor c{n.id, metric.bounded(point(n.id), x, best.distance)};
+        const int id = indexed_[static_cast<std::size_t>(n.id)];
+        const nn::Neighbor c{id, metric.bounded(point(id), x, best.distance)};
         if (nn::closer(c, best)) best = c;
       }
       return best;
     }
-    return kd_.nearest_dominating(x, metric.dominance(),
-                                  [&](int id, double best) { return metric.bounded(point(id), x, best); });
+    return to_point(kd_.nearest_dominating(x, metric.dominance(), [&](int k, double best) {
+      return metric.bounded(point(indexed_[static_cast<std::size_t>(k)]), x, best);
+    }));
   }
   /// Removes a point from nearest-neighbour answers (it has nothing left to try).
-  void deactivate(int id) { kd_.deactivate(id); }
+  void deactivate(int id) {
+    if (const int k = key_of(id); k >= 0) kd_.deactivate(k);
+  }
   /// Returns a deactivated point to the nearest-neighbour answers (new candidates to try).
-  void activate(int id) { kd_.activate(id); }
-  bool is_active(int id) const { return kd_.is_active(id); }
+  void activate(int id) {
+    if (const int k = key_of(id); k >= 0) kd_.activate(k);
+  }
+  /// True when the point is indexed and active (NEAREST may return it).
+  bool is_active(int id) const {
+    const int k = key_of(id);
+    return k >= 0 && kd_.is_active(k);
+  }
+  /// True when the point is in the nearest-neighbour structure (see swath_stride).
+  bool is_indexed(int id) const { return key_of(id) >= 0; }
+  int swath_stride() const { return stride_; }
 
   /// Makes point `id` a vertex, splitting its edge there if it lies inside one (Figure 14.20),
   /// and returns the vertex.
@@ -182,16 +203,31 @@ public:
   }
 
 private:
+  // A point of edge `vertex` after `step` steps, indexed at multiples of the stride (the root too).
   int add_point(const State& x, int vertex, int step) {
-    const int id = kd_.add(x);
+    const int id = point_count();
+    if (step % stride_ == 0) {
+      key_.push_back(kd_.add(x));
+      indexed_.push_back(id);
+    } else {
+      key_.push_back(-1);
+    }
     points_.push_back(x);
     refs_.push_back({vertex, step});
     return id;
+  }
+  int key_of(int id) const { return key_[static_cast<std::size_t>(id)]; }
+  nn::Neighbor to_point(nn::Neighbor n) const {
+    if (n.id >= 0) n.id = indexed_[static_cast<std::size_t>(n.id)];
+    return n;
   }
 
   nn::KdTree<State::RowsAtCompileTime> kd_;
   mutable std::vector<nn::Neighbor> scratch_;  // k_nearest answers of nearest(x, metric)
   double h_;
+  int stride_;
+  std::vector<int> key_;      // point id -> KdTree id (-1: not indexed)
+  std::vector<int> indexed_;  // KdTree id -> point id
   std::vector<Vertex> vertices_;
   std::vector<State> points_;
   std::vector<PointRef> refs_;
