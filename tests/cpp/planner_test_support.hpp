@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "kinoplan/io/scenario.hpp"
+#include "kinoplan/planners/common.hpp"
 #include "kinoplan/sim/integrators.hpp"
 #include "kinoplan/sim/simulate.hpp"
 
@@ -67,6 +69,19 @@ inline kp::io::Scenario scenario_named(const std::string& spec) {
     scenario.system = kp::systems::SimpleCar(p);
   }
   return scenario;
+}
+
+// The options of the RDT tests: seed, no effective time limit (the iteration limit decides, so
+// runs are deterministic), goal bias 0.1, Delta t = 0.5 s of RK4 steps h = 0.05 s.
+inline kp::planners::PlannerOptions rdt_test_options(std::uint64_t seed) {
+  kp::planners::PlannerOptions options;
+  options.seed = seed;
+  options.time_limit = 60.0;
+  options.max_iterations = 200000;
+  options.goal_bias = 0.1;
+  options.primitive_duration = 0.5;
+  options.step = 0.05;
+  return options;
 }
 
 // The plan re-simulated here, independently: ends in X_G (or, for an approximate plan, where the

@@ -202,12 +202,7 @@ TEST_CASE("the metric of a system: curves where they exist, else the topology me
 TEST_CASE("the RDT plans with and without curve metrics", "[metric][rdt]") {
   for (const std::string name : {"bug_trap", "narrow_corridor", "narrow_corridor/reeds_shepp"}) {
     for (const int curve : {0, 1, 2}) {  // topology, exact curve nearest, the best of 8
-      kp::planners::PlannerOptions options;
-      options.seed = 2;
-      options.time_limit = 60.0;
-      options.max_iterations = 200000;
-      options.primitive_duration = 0.5;
-      options.step = 0.05;
+      kp::planners::PlannerOptions options = rdt_test_options(2);
       options.curve_metric = curve > 0;
       options.curve_candidates = curve == 2 ? 8 : 0;
       const kp::io::Scenario scenario = scenario_named(name);

@@ -45,21 +45,10 @@ void plan_scenario(const std::string& name, const PlannerOptions& options, F&& c
   });
 }
 
-PlannerOptions test_options(std::uint64_t seed) {
-  PlannerOptions options;
-  options.seed = seed;
-  options.time_limit = 60.0;
-  options.max_iterations = 200000;
-  options.goal_bias = 0.1;
-  options.primitive_duration = 0.5;
-  options.step = 0.05;
-  return options;
-}
-
 }  // namespace
 
 TEST_CASE("RDT solves the built-in scenarios and every plan re-simulates into the goal", "[rdt]") {
-  const PlannerOptions options = test_options(1);
+  const PlannerOptions options = rdt_test_options(1);
   // The Dubins car (forward only) in the bug trap (it must turn around inside the cavity) and in the
   // forest.
   for (const std::string name : {"empty", "bug_trap", "point_mass_polygons", "forest", "forest/dubins",
@@ -82,7 +71,7 @@ TEST_CASE("RDT solves the built-in scenarios and every plan re-simulates into th
 
 TEST_CASE("RDT edge splitting keeps every vertex and swath state on the re-simulated trajectory", "[rdt]") {
   for (const std::string name : {"empty", "point_mass_polygons"}) {
-    PlannerOptions options = test_options(3);
+    PlannerOptions options = rdt_test_options(3);
     options.max_iterations = 1500;  // a bushy tree, whether or not it is solved by then
     options.swath_stride = 1;       // every intermediate state can be split at
     options.goal_bias = 0.0;
@@ -98,7 +87,7 @@ TEST_CASE("RDT is deterministic for a seed and differs between seeds", "[rdt]") 
   for (const std::string name : {"empty", "point_mass_polygons"})
     for (const LocalPlanner lpm : {LocalPlanner::best_control, LocalPlanner::random_control}) {
       INFO(name << (lpm == LocalPlanner::best_control ? " best control" : " random control"));
-      PlannerOptions options = test_options(7);
+      PlannerOptions options = rdt_test_options(7);
       options.local_planner = lpm;
       options.max_iterations = 3000;
       using Controls = std::vector<std::pair<Eigen::VectorXd, double>>;
@@ -121,7 +110,7 @@ TEST_CASE("RDT is deterministic for a seed and differs between seeds", "[rdt]") 
 }
 
 TEST_CASE("RDT with random controls solves the empty scenario", "[rdt]") {
-  PlannerOptions options = test_options(5);
+  PlannerOptions options = rdt_test_options(5);
   options.local_planner = LocalPlanner::random_control;
   plan_scenario("empty", options, [&](const auto& scenario, const auto& sys, const auto& checker, const auto& x0,
                                       const auto& result) {
@@ -131,7 +120,7 @@ TEST_CASE("RDT with random controls solves the empty scenario", "[rdt]") {
 }
 
 TEST_CASE("RDT with a random subset of the control grid per extension solves the point mass", "[rdt]") {
-  PlannerOptions options = test_options(4);
+  PlannerOptions options = rdt_test_options(4);
   options.grid_candidates = 2;  // of the 9 grid controls
   options.random_controls = 1;
   plan_scenario("point_mass_polygons", options, [&](const auto& scenario, const auto& sys, const auto& checker,
@@ -142,7 +131,7 @@ TEST_CASE("RDT with a random subset of the control grid per extension solves the
 }
 
 TEST_CASE("RDT stopped early returns the point of the tree nearest the goal", "[rdt]") {
-  PlannerOptions options = test_options(2);
+  PlannerOptions options = rdt_test_options(2);
   options.max_iterations = 40;
   options.goal_bias = 0.0;
   plan_scenario("forest", options, [&](const auto& scenario, const auto& sys, const auto& checker, const auto& x0,
@@ -166,7 +155,7 @@ TEST_CASE("RDT stops when cancelled from another thread", "[rdt]") {
   const kp::Goal unreachable = kp::Goal::box(Eigen::Vector3d(17.01234, 16.98765, 1.2345), Eigen::Vector3d::Zero(),
                                              scenario.goal.topology());
   std::atomic<bool> cancel{false};
-  PlannerOptions options = test_options(0);
+  PlannerOptions options = rdt_test_options(0);
   options.time_limit = 30.0;
   options.max_iterations = std::numeric_limits<std::uint64_t>::max();
   options.cancel = &cancel;
@@ -197,7 +186,7 @@ TEST_CASE("RDT honours the time limit", "[rdt]") {
   const kp::io::Scenario scenario = kp::io::builtin_scenario("empty");
   const kp::Goal unreachable = kp::Goal::box(Eigen::Vector3d(17.01234, 16.98765, 1.2345), Eigen::Vector3d::Zero(),
                                              scenario.goal.topology());
-  PlannerOptions options = test_options(0);
+  PlannerOptions options = rdt_test_options(0);
   options.time_limit = 0.2;
   options.max_iterations = std::numeric_limits<std::uint64_t>::max();
   with_checker(scenario, [&](const auto& sys, const auto& checker) {

@@ -20,17 +20,6 @@ using namespace planner_test;
 
 namespace {
 
-PlannerOptions variant_options(std::uint64_t seed) {
-  PlannerOptions options;
-  options.seed = seed;
-  options.time_limit = 60.0;
-  options.max_iterations = 200000;
-  options.goal_bias = 0.1;
-  options.primitive_duration = 0.5;
-  options.step = 0.05;
-  return options;
-}
-
 template <class F>
 void on_scenario(const std::string& name, F&& f) {
   const kp::io::Scenario scenario = scenario_named(name);
@@ -54,7 +43,7 @@ void require_same_controls(const Result& a, const Result& b) {
 
 TEST_CASE("the bidirectional RDT solves the built-in scenarios and every plan re-simulates into the goal",
           "[birdt]") {
-  const PlannerOptions options = variant_options(2);
+  const PlannerOptions options = rdt_test_options(2);
   for (const std::string name :
        {"empty", "bug_trap", "forest", "point_mass_polygons", "narrow_corridor", "second_order_car"}) {
     on_scenario(name, [&](const auto& scenario, const auto& sys, const auto& checker, const auto& x0) {
@@ -75,7 +64,7 @@ TEST_CASE("bidirectional gap closing never returns an invalid concatenation", "[
   // still re-simulate into X_G without collision.
   std::uint64_t refused = 0;
   for (std::uint64_t seed = 1; seed <= 2; ++seed) {
-    PlannerOptions options = variant_options(seed);
+    PlannerOptions options = rdt_test_options(seed);
     options.connection_tolerance = 2.0;
     for (const std::string name : {"empty", "forest"}) {
       on_scenario(name, [&](const auto& scenario, const auto& sys, const auto& checker, const auto& x0) {
@@ -92,7 +81,7 @@ TEST_CASE("bidirectional gap closing never returns an invalid concatenation", "[
 
 TEST_CASE("the backward tree is integrated in reverse time and its edges lead forward to the goal root",
           "[birdt]") {
-  PlannerOptions options = variant_options(3);
+  PlannerOptions options = rdt_test_options(3);
   options.max_iterations = 600;
   options.goal_bias = 0.0;
   on_scenario("forest", [&](const auto& scenario, const auto& sys, const auto& checker, const auto& x0) {
@@ -144,7 +133,7 @@ TEST_CASE("the resolution-complete RDT reaches a goal that the fixed discrete-ti
   scenario.start = Eigen::Vector2d(2.0, 2.0);
   scenario.goal = kp::Goal::ball(Eigen::Vector2d(3.275, 2.725), 0.01, kp::Topology(2));
   scenario.bounds = kp::collision::StateBounds{Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(6.0, 6.0)};
-  PlannerOptions options = variant_options(4);
+  PlannerOptions options = rdt_test_options(4);
   options.max_iterations = 4000;
   options.resolution_iterations = 200;
   with_checker(scenario, [&](const auto& sys, const auto& checker) {
@@ -182,7 +171,7 @@ TEST_CASE("plans of the second-order car are not refused for states on its speed
   // side, and before the bounds were closed up to rounding (StateConstraints::bound_slack) most
   // seeds failed with thousands of refused plans.
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
-    PlannerOptions options = variant_options(seed);
+    PlannerOptions options = rdt_test_options(seed);
     // The full swath, as when this was measured: with vertices only (the default for this
     // continuous U) the tree retries the same vertices on the goal's speed bound more often, and
     // each retry may flip there again (re-simulation merges equal actions into one segment, whose
@@ -199,7 +188,7 @@ TEST_CASE("plans of the second-order car are not refused for states on its speed
 }
 
 TEST_CASE("the resolution-complete RDT solves the built-in scenarios", "[rdt-rc]") {
-  const PlannerOptions options = variant_options(5);
+  const PlannerOptions options = rdt_test_options(5);
   for (const std::string name : {"empty", "bug_trap", "forest", "point_mass_polygons"}) {
     on_scenario(name, [&](const auto& scenario, const auto& sys, const auto& checker, const auto& x0) {
       const auto result =
@@ -214,7 +203,7 @@ TEST_CASE("the resolution-complete RDT solves the built-in scenarios", "[rdt-rc]
 TEST_CASE("the RDT variants are deterministic and refuse bad input", "[birdt][rdt-rc]") {
   on_scenario("forest", [&](const auto& scenario, const auto& sys, const auto& checker, const auto& x0) {
     using S = std::decay_t<decltype(sys)>;
-    const PlannerOptions options = variant_options(6);
+    const PlannerOptions options = rdt_test_options(6);
     const auto a = kp::planners::rdt_bidirectional(sys, checker, x0, scenario.goal, scenario.bounds, options);
     const auto b = kp::planners::rdt_bidirectional(sys, checker, x0, scenario.goal, scenario.bounds, options);
     require_same_controls<S>(a, b);
