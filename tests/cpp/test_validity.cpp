@@ -371,3 +371,43 @@ TEST_CASE("PlanarValidityChecker rejects bad input naming the argument", "[valid
   const PlanarValidityChecker<DynChain> flat(world, robot, DynChain(2, 2), 0.1);
   CHECK_THROWS_WITH(flat.is_valid(Eigen::VectorXd::Zero(4)), Contains("at least 3"));
 }
+
+TEST_CASE("valid_prefix equals segment_valid step by step along random paths", "[validity]") {
+  // PlanarValidityChecker::valid_prefix shares each state's clearance between the two segments
+  // meeting there; its answer must be that of segment_valid applied to each segment in turn.
+  const double tolerance = 0.01;
+  std::mt19937 rng(99);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  World2D world;
+  for (int i = 0; i < 40; ++i) world.add_circle(V2(10 * unit(rng), 10 * unit(rng)), 0.05 + 0.4 * unit(rng));
+  for (int i = 0; i < 30; ++i)
+    world.add_box(V2(10 * unit(rng), 10 * unit(rng)), V2(0.005 + 0.6 * unit(rng), 0.02 + 0.8 * unit(rng)), 6 * unit(rng));
+  const std::vector<Footprint> robots = {Footprint::box(V2(0.4, 0.2)), Footprint::circle(0.15)};
+  int full = 0, cut = 0, invalid_start = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    const PlanarValidityChecker<Unicycle> checker(world, robots[static_cast<std::size_t>(trial % 2)], Unicycle(),
+                                                  tolerance);
+    std::vector<V3> path{V3(10 * unit(rng), 10 * unit(rng), kinoplan::wrap_angle(7 * unit(rng)))};
+    const double step = 0.02 + 0.3 * unit(rng), turn = 0.4 * (unit(rng) - 0.5);
+    for (int k = 1; k <= 10; ++k) {
+      const V3& p = path.back();
+      path.push_back(V3(p(0) + step * std::cos(p(2)), p(1) + step * std::sin(p(2)), kinoplan::wrap_angle(p(2) + turn)));
+    }
+    int expected = checker.is_valid(path[0]) ? 10 : -1;
+    for (int k = 1; k <= 10 && expected == 10; ++k)
+      if (!checker.segment_valid(path[static_cast<std::size_t>(k) - 1], path[static_cast<std::size_t>(k)]))
+        expected = k - 1;
+    INFO("trial " << trial);
+    REQUIRE(checker.valid_prefix(path.data(), 10) == expected);
+    (expected == 10 ? full : expected < 0 ? invalid_start : cut)++;
+  }
+  // Every case occurs often.
+  REQUIRE(full > 300);
+  REQUIRE(cut > 300);
+  REQUIRE(invalid_start > 100);
+  const PlanarValidityChecker<Unicycle> checker(world, robots[0], Unicycle(), tolerance);
+  const V3 nan(std::nan(""), 0.0, 0.0);
+  CHECK_THROWS_WITH(checker.valid_prefix(&nan, 0), Catch::Contains("x[0]"));
+  const V3 start(0.0, 0.0, 0.0);
+  CHECK_THROWS_WITH(checker.valid_prefix(&start, -1), Catch::Contains("n must be non-negative"));
+}

@@ -109,6 +109,10 @@ private:
   std::vector<Constraint> constraints_;
 };
 
+template <class Collides, class Clearance>
+std::optional<double> bisect_segment(double motion, double tolerance, double c_a, double c_b, std::optional<double> found,
+                                     Collides&& collides, Clearance&& clearance, bool earliest);
+
 /// Smallest bisection parameter s in (0, 1] at which a checked configuration collides
 /// (earliest = true), or any such s (earliest = false); nullopt when every piece is certified or
 /// accepted (see the file comment). `motion` is the segment's motion bound M over [0, 1]; the
@@ -124,14 +128,24 @@ std::optional<double> first_collision(double motion, double tolerance, Collides&
                                       bool earliest, const char* where) {
   if (!(motion / tolerance <= 1.152921504606846976e18))  // 2^60, also false for NaN
     check::fail(where, "segment motion " + check::format_number(motion) + " exceeds 2^60 * tolerance");
-  struct Piece {
-    double s0, s1, c0, c1;
-  };
   const double c_a = clearance(0.0);
   const double c_b = clearance(1.0);
   std::optional<double> found;
   if (collides(1.0)) found = 1.0;
   if (found && !earliest) return found;
+  return bisect_segment(motion, tolerance, c_a, c_b, found, collides, clearance, earliest);
+}
+
+/// The bisection of first_collision over [0, 1] once the clearances c_a, c_b at both ends are
+/// known (and a collision at `found`, if any, is known too): for callers that walk a chain of
+/// segments and compute every state's clearance once (PlanarValidityChecker::valid_prefix). The
+/// end at s = 0 must be collision-free; the same answers as first_collision.
+template <class Collides, class Clearance>
+std::optional<double> bisect_segment(double motion, double tolerance, double c_a, double c_b, std::optional<double> found,
+                                     Collides&& collides, Clearance&& clearance, bool earliest) {
+  struct Piece {
+    double s0, s1, c0, c1;
+  };
   // Depth-first, earlier half on top; each split pushes two pieces and pops one, so the stack
   // holds at most one piece per level plus one.
   std::array<Piece, 64> stack{};

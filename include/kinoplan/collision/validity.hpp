@@ -196,6 +196,48 @@ public:
     return !first_collision(x0, x1, false).has_value();
   }
 
+  /// The longest valid prefix of the path x[0], ..., x[n] (a primitive's states): the largest
+  /// k <= n such that x[0..k] are valid (is_valid) and every segment between consecutive states
+  /// is free (segment_valid); -1 when x[0] itself is invalid. The answers of segment_valid step by
+  /// step (up to the rounding of s = 1 on a segment against the state itself), at about a fifth of
+  /// the world queries: each state's clearance is computed once and serves both segments that
+  /// meet there, and a positive clearance also decides that the state does not collide.
+  int valid_prefix(const State* x, int n) const {
+    if (n < 0) check::fail("PlanarValidityChecker::valid_prefix", "n must be non-negative, got " + std::to_string(n));
+    validate(x[0], "PlanarValidityChecker::valid_prefix", "x[0]");
+    if (!satisfies_unchecked(x[0])) return -1;
+    Pose2DList poses;
+    MotionBounds clearance_before, clearance_after;
+    if (!body_clearances(x[0], poses, clearance_before)) return -1;
+    auto q_before = configuration_of(x[0]);
+    MotionBounds motion;
+    for (int k = 1; k <= n; ++k) {
+      validate(x[k], "PlanarValidityChecker::valid_prefix", "x[k]");
+      if (!satisfies_unchecked(x[k]) || !body_clearances(x[k], poses, clearance_after)) return k - 1;
+      const auto q_after = configuration_of(x[k]);
+      const RobotSegment seg = robot_.segment(q_before, q_after);
+      robot_.motion_bounds(seg, motion);
+      for (std::size_t i = 0; i < robot_.body_count(); ++i) {
+        if (motion[i] < clearance_before[i] + clearance_after[i]) continue;  // certified at once
+        check_motion(motion[i], "PlanarValidityChecker::valid_prefix");
+        const Footprint& body = robot_.body(i);
+        Pose2DList at;
+        auto pose_at = [&](double s) -> const Eigen::Vector3d& {
+          robot_.poses(seg, s, at);
+          return at[i];
+        };
+        if (collision::bisect_segment(
+                motion[i], tolerance_, clearance_before[i], clearance_after[i], std::nullopt,
+                [&](double s) { return world_->collides(body, pose_at(s)); },
+                [&](double s) { return world_->clearance(body, pose_at(s)); }, false))
+          return k - 1;
+      }
+      clearance_before = clearance_after;
+      q_before = q_after;
+    }
+    return n;
+  }
+
   /// Checks every sample (is_valid) and every segment between consecutive samples (as
   /// segment_valid). The first invalid time is the earliest (in the order of the samples; times
   /// may decrease, as after reverse-time simulation) sample time, or interpolated time of a
@@ -236,6 +278,23 @@ private:
   void poses_unchecked(const State& x, Pose2DList& out) const {
     const auto q = configuration_of(x);
     robot_.poses(q, out);
+  }
+
+  // The clearance of every body at kappa(x) into `out`; false when a body collides (clearance 0
+  // and World2D::collides).
+  bool body_clearances(const State& x, Pose2DList& poses, MotionBounds& out) const {
+    poses_unchecked(x, poses);
+    out.resize(poses.size());
+    for (std::size_t i = 0; i < poses.size(); ++i) {
+      out[i] = world_->clearance(robot_.body(i), poses[i]);
+      if (out[i] <= 0.0 && world_->collides(robot_.body(i), poses[i])) return false;
+    }
+    return true;
+  }
+
+  void check_motion(double motion, const char* where) const {
+    if (!(motion / tolerance_ <= 1.152921504606846976e18))  // 2^60, also false for NaN
+      check::fail(where, "segment motion " + check::format_number(motion) + " exceeds 2^60 * tolerance");
   }
 
   bool collides_unchecked(const State& x) const {

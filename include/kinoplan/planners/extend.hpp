@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <concepts>
 #include <cstdint>
 #include <limits>
 #include <string_view>
@@ -106,6 +107,20 @@ Action random_control(const Set& set, Uniform&& uniform) {
     }
   }
   return u;
+}
+
+/// The longest valid prefix of path[0..n]: the largest k such that every segment up to path[k] is
+/// valid (segment_valid), by the checker's own valid_prefix when it has one (a chain of segments
+/// checked with shared clearances); 0 or -1 when the first segment or path[0] is invalid.
+template <class Checker, class State>
+int valid_prefix(const Checker& checker, const State* path, int n) {
+  if constexpr (requires { { checker.valid_prefix(path, n) } -> std::convertible_to<int>; }) {
+    return checker.valid_prefix(path, n);
+  } else {
+    for (int k = 1; k <= n; ++k)
+      if (!checker.segment_valid(path[k - 1], path[k])) return k - 1;
+    return n;
+  }
 }
 
 /// The swath resolution of a tree of `sys` with primitives of `steps` steps: options.swath_stride,
@@ -282,12 +297,12 @@ public:
       const Candidate& cand = candidates_[order_[o]];
       const State* path = &buffer_[order_[o] * static_cast<std::size_t>(steps + 1)];
       if (cand.control >= 0) mark_tried(pid, cand.control);
-      // Violation-free prefix, step by step, cut at the first state where `stop` holds.
+      // Violation-free prefix, cut at the first state where `stop` holds.
+      const int valid = valid_prefix(checker_, path, cand.steps);
+      stats_.collision_checks += static_cast<std::uint64_t>(std::min(std::max(valid, 0) + 1, cand.steps));
       int free = 0;
       bool stopped = false;
-      for (int k = 1; k <= cand.steps; ++k) {
-        ++stats_.collision_checks;
-        if (!checker_.segment_valid(path[k - 1], path[k])) break;
+      for (int k = 1; k <= valid; ++k) {
         free = k;
         if (stop(path[k])) {
           stopped = true;
