@@ -104,8 +104,9 @@ private:
   double dominance_ = 1.0;
   int candidates_ = 0;
   double rate_position_ = 0.0, rate_heading_ = 0.0;  // lower_bound_rates of the curve
-  CarSteering car_;  // used when kind_ == car
-  DriveSteering drive_;  // used when kind_ == drive
+  // The steering function in use (kind_); the other one is the default system's, never called.
+  CarSteering car_{systems::SimpleCar(), "RdtMetric"};
+  DriveSteering drive_{systems::DifferentialDrive(), "RdtMetric"};
 };
 
 template <class State>

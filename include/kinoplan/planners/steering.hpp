@@ -97,8 +97,6 @@ public:
   using Action = Eigen::Vector2d;
   using Path = Maneuver<Action, curves::CurvePath::max_segments>;
 
-  /// A Dubins car of unit speed, steering angle 0.6 and turning radius 1 (placeholder state).
-  CarSteering() = default;
   CarSteering(const systems::SimpleCar& car, std::string_view where) {
     const systems::SimpleCarParameters& p = car.parameters();
     switch (p.speeds) {
@@ -164,8 +162,6 @@ public:
   using Action = Eigen::Vector2d;
   using Path = Maneuver<Action, curves::CurvePath::max_segments>;
 
-  /// A drive of unit wheel radius, axle length and wheel speed (placeholder state).
-  DriveSteering() = default;
   DriveSteering(const systems::DifferentialDrive& drive, std::string_view where) {
     const systems::DifferentialDriveParameters& p = drive.parameters();
     if (p.form != systems::DriveForm::wheels)
