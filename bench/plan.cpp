@@ -372,32 +372,19 @@ RunRecord run_ours(const io::Scenario& scenario, const ScenarioSetup& setup, con
   return r;
 }
 
+template <class Planner>
+ob::PlannerPtr ompl_planner_with_bias(const oc::SpaceInformationPtr& si, double goal_bias) {
+  auto p = std::make_shared<Planner>(si);
+  p->setGoalBias(goal_bias);
+  return p;
+}
+
 ob::PlannerPtr make_ompl_planner(const std::string& name, const oc::SpaceInformationPtr& si, double goal_bias) {
-  if (name == "RRT") {
-    auto p = std::make_shared<oc::RRT>(si);
-    p->setGoalBias(goal_bias);
-    return p;
-  }
-  if (name == "SST") {
-    auto p = std::make_shared<oc::SST>(si);
-    p->setGoalBias(goal_bias);
-    return p;
-  }
-  if (name == "KPIECE1") {
-    auto p = std::make_shared<oc::KPIECE1>(si);
-    p->setGoalBias(goal_bias);
-    return p;
-  }
-  if (name == "EST") {
-    auto p = std::make_shared<oc::EST>(si);
-    p->setGoalBias(goal_bias);
-    return p;
-  }
-  if (name == "PDST") {
-    auto p = std::make_shared<oc::PDST>(si);
-    p->setGoalBias(goal_bias);
-    return p;
-  }
+  if (name == "RRT") return ompl_planner_with_bias<oc::RRT>(si, goal_bias);
+  if (name == "SST") return ompl_planner_with_bias<oc::SST>(si, goal_bias);
+  if (name == "KPIECE1") return ompl_planner_with_bias<oc::KPIECE1>(si, goal_bias);
+  if (name == "EST") return ompl_planner_with_bias<oc::EST>(si, goal_bias);
+  if (name == "PDST") return ompl_planner_with_bias<oc::PDST>(si, goal_bias);
   throw std::logic_error("unknown OMPL planner " + name);
 }
 
