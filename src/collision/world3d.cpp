@@ -98,6 +98,100 @@ double farthest_point(const Shape3D& shape) {
       shape);
 }
 
+/// A solid for World3D::clearance_bound: a ball or a box (a cylinder's bounding box), with its
+/// bounding ball. A mesh has none (`convex` false).
+struct Convex {
+  bool convex = true;
+  bool ball = false;
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  // box: its axes as columns
+  Eigen::Vector3d half = Eigen::Vector3d::Zero();      // box: half extents
+  double radius = 0.0;                                 // the ball's radius, or the box's bounding ball's
+};
+
+Convex convex_of(const Shape3D& shape) {
+  return std::visit(
+      [](const auto& s) -> Convex {
+        using T = std::decay_t<decltype(s)>;
+        Convex c;
+        if constexpr (std::is_same_v<T, Box3>) {
+          c.center = s.center();
+          c.axes = s.rotation();
+          c.half = 0.5 * s.size();
+        } else if constexpr (std::is_same_v<T, Sphere>) {
+          c.ball = true;
+          c.center = s.center();
+          c.radius = s.radius();
+          return c;
+        } else if constexpr (std::is_same_v<T, Cylinder>) {
+          c.center = s.center();
+          c.axes = s.rotation();  // axis along the third column, as the cylinder's
+          c.half = Eigen::Vector3d(s.radius(), s.radius(), 0.5 * s.length());
+        } else {
+          c.convex = false;
+          return c;
+        }
+        c.radius = c.half.norm();
+        return c;
+      },
+      shape);
+}
+
+/// The solid `c` (in the body frame) placed by rotation R and translation p.
+Convex placed_convex(const Convex& c, const Eigen::Matrix3d& rotation, const Eigen::Vector3d& position) {
+  Convex out = c;
+  out.center = rotation * c.center + position;
+  out.axes = rotation * c.axes;
+  return out;
+}
+
+/// Distance from point x to box b (clamped in the box frame).
+double point_box_distance(const Eigen::Vector3d& x, const Convex& b) {
+  const Eigen::Vector3d local = b.axes.transpose() * (x - b.center);
+  return (local.cwiseAbs() - b.half).cwiseMax(0.0).norm();
+}
+
+/// The largest gap between the projections of boxes a and b over the 15 axes of the
+/// separating-axis test (negative when they overlap), computed in a's frame as in Ericson,
+/// Real-Time Collision Detection, Section 4.4.1: with R = A^T B (R_ij = a_i . b_j) and t the
+/// centre offset in a's frame, the face axes a_i and b_j and the edge axes a_i x b_j (of length
+/// sqrt(1 - R_ij^2); nearly parallel edges, length below 1e-3, are left to the face axes).
+double box_box_gap(const Convex& a, const Convex& b) {
+  const Eigen::Matrix3d R = a.axes.transpose() * b.axes;
+  const Eigen::Matrix3d absR = R.cwiseAbs();
+  const Eigen::Vector3d t = a.axes.transpose() * (b.center - a.center);
+  const Eigen::Vector3d& ea = a.half;
+  const Eigen::Vector3d& eb = b.half;
+  double gap = -std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 3; ++i) gap = std::max(gap, std::abs(t(i)) - ea(i) - absR.row(i).dot(eb));
+  for (int j = 0; j < 3; ++j) gap = std::max(gap, std::abs(t.dot(R.col(j))) - absR.col(j).dot(ea) - eb(j));
+  for (int i = 0; i < 3; ++i) {
+    const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+    for (int j = 0; j < 3; ++j) {
+      const double n2 = 1.0 - R(i, j) * R(i, j);
+      if (!(n2 > 1e-6)) continue;
+      const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+      const double separation = std::abs(t(i2) * R(i1, j) - t(i1) * R(i2, j));
+      const double ra = ea(i1) * absR(i2, j) + ea(i2) * absR(i1, j);
+      const double rb = eb(j1) * absR(i, j2) + eb(j2) * absR(i, j1);
+      gap = std::max(gap, (separation - ra - rb) / std::sqrt(n2));
+    }
+  }
+  return gap;
+}
+
+/// A lower bound on the distance between two solids (0 when they may overlap): see
+/// World3D::clearance_bound.
+double pair_bound(const Convex& a, const Convex& b) {
+  if (a.ball || b.ball) {
+    if (a.ball && b.ball) return std::max((b.center - a.center).norm() - a.radius - b.radius, 0.0);
+    const Convex& ball = a.ball ? a : b;
+    const Convex& box = a.ball ? b : a;
+    return std::max(point_box_distance(ball.center, box) - ball.radius, 0.0);
+  }
+  return std::max(box_box_gap(a, b), 0.0);
+}
+
 fcl::Transform3d placement(const Eigen::Vector3d& position, const Eigen::Quaterniond& orientation, const char* where) {
   check::finite(position, where, "position");
   check::finite(orientation.coeffs(), where, "orientation");
@@ -120,6 +214,8 @@ struct BodyGeometry {
   };
   std::vector<Part> parts;
   std::vector<Shape3D> shapes;
+  std::vector<Convex> convex;  // for clearance_bound
+  bool all_convex = true;      // no mesh
   double bounding_radius = 0.0;
 
   explicit BodyGeometry(std::vector<Shape3D> given) : shapes(std::move(given)) {
@@ -127,6 +223,8 @@ struct BodyGeometry {
     for (const Shape3D& shape : shapes) {
       Solid s = solid(shape);
       parts.push_back({s.local, fcl::CollisionObjectd(s.geometry, s.local)});
+      convex.push_back(convex_of(shape));
+      all_convex = all_convex && convex.back().convex;
       bounding_radius = std::max(bounding_radius, farthest_point(shape));
     }
   }
@@ -145,9 +243,13 @@ struct World3D::Impl {
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;
   fcl::DynamicAABBTreeCollisionManagerd manager;
   std::vector<Shape3D> obstacles;
+  std::vector<Convex> convex;  // for clearance_bound
+  bool all_convex = true;      // no mesh
 
   std::size_t add(Shape3D shape) {
     Solid s = solid(shape);
+    convex.push_back(convex_of(shape));
+    all_convex = all_convex && convex.back().convex;
     objects.push_back(std::make_unique<fcl::CollisionObjectd>(s.geometry, s.local));
     // registerObject inserts the leaf into the dynamic tree at once (no setup() pass needed).
     manager.registerObject(objects.back().get());
@@ -210,6 +312,26 @@ double World3D::clearance(const Body3D& body, const Eigen::Vector3d& position,
     impl_->manager.distance(&object, &data, fcl::DefaultDistanceFunction<double>);
     if (data.result.min_distance <= 0.0) return 0.0;
     nearest = std::min(nearest, data.result.min_distance);
+  }
+  return nearest;
+}
+
+double World3D::clearance_bound(const Body3D& body, const Eigen::Vector3d& position,
+                                const Eigen::Quaterniond& orientation) const {
+  const detail::BodyGeometry& geometry = body.geometry();
+  if (!impl_->all_convex || !geometry.all_convex) return clearance(body, position, orientation);
+  const fcl::Transform3d placed = placement(position, orientation, "World3D::clearance_bound");
+  const Eigen::Matrix3d rotation = placed.linear();
+  double nearest = std::numeric_limits<double>::infinity();
+  for (const Convex& part : geometry.convex) {
+    const Convex a = placed_convex(part, rotation, position);
+    for (const Convex& b : impl_->convex) {
+      // The bounding balls first: a pair that cannot come closer than `nearest` is skipped.
+      const double balls = (b.center - a.center).norm() - a.radius - b.radius;
+      if (balls >= nearest) continue;
+      nearest = std::min(nearest, std::max(balls, pair_bound(a, b)));
+      if (nearest <= 0.0) return 0.0;
+    }
   }
   return nearest;
 }

@@ -796,6 +796,106 @@ TEST_CASE("3-D segment validity agrees with dense sampling of the pose segment",
   }
 }
 
+TEST_CASE("clearance_bound is a lower bound on clearance, tight for face separation, 0 exactly when colliding",
+          "[world3d]") {
+  std::mt19937 rng(404);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  World3D world;
+  for (int i = 0; i < 8; ++i)
+    world.add_box(random_point(rng, 0.0, 4.0), random_point(rng, 0.1, 1.0), random_rotation(rng).toRotationMatrix());
+  for (int i = 0; i < 5; ++i) world.add_sphere(random_point(rng, 0.0, 4.0), 0.1 + 0.4 * unit(rng));
+  for (int i = 0; i < 4; ++i)
+    world.add_cylinder(random_point(rng, 0.0, 4.0), 0.1 + 0.3 * unit(rng), 0.3 + unit(rng),
+                       random_rotation(rng).toRotationMatrix());
+  const std::vector<Body3D> bodies = {
+      Body3D::box(V3(0.6, 0.3, 0.2)), Body3D::sphere(0.2),
+      Body3D(std::vector<kinoplan::collision::Shape3D>{Box3(V3(0.1, 0, 0), V3(0.4, 0.15, 0.1)),
+                                                      Sphere(V3(-0.2, 0, 0), 0.08),
+                                                      Cylinder(V3(0, 0.2, 0), 0.05, 0.3)})};
+  int free = 0, colliding = 0, tight = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const Body3D& body = bodies[static_cast<std::size_t>(trial % 3)];
+    const V3 p = random_point(rng, -0.5, 4.5);
+    const Q q = random_rotation(rng);
+    const double exact = world.clearance(body, p, q), bound = world.clearance_bound(body, p, q);
+    INFO("trial " << trial << ": clearance " << exact << ", bound " << bound);
+    REQUIRE(bound >= 0.0);
+    REQUIRE(bound <= exact + gjk_tol);  // a lower bound
+    if (world.collides(body, p, q)) {
+      ++colliding;
+      REQUIRE(bound == 0.0);
+    } else {
+      ++free;
+    }
+    if (bound > 0.0) REQUIRE_FALSE(world.collides(body, p, q));
+    tight += bound >= exact - 1e-9 && exact > 0.0;
+  }
+  INFO("free " << free << ", colliding " << colliding << ", tight " << tight);
+  REQUIRE(free > 500);
+  REQUIRE(colliding > 150);
+  REQUIRE(tight > 300);  // often exact (face separation, balls and ball-box pairs)
+  // Face-to-face boxes: exact. An axis-aligned unit cube 0.75 beyond a box's face, then turned
+  // about the face normal (still face-to-face).
+  World3D wall;
+  wall.add_box(V3(0, 0, 0), V3(1, 4, 4));
+  const Body3D cube = Body3D::box(V3(1, 1, 1));
+  CHECK(wall.clearance_bound(cube, V3(1.75, 0.3, -0.2), Q::Identity()) == near(0.75, 1e-12));
+  CHECK(wall.clearance_bound(cube, V3(1.75, 0.3, -0.2), Q(Eigen::AngleAxisd(0.7, V3::UnitX()))) == near(0.75, 1e-12));
+  // A mesh in the world: clearance itself. The empty world: +inf.
+  World3D with_mesh;
+  with_mesh.add_box(V3(0, 0, 0), V3(1, 4, 4));
+  with_mesh.add_mesh(TriangleMesh({V3(3, 0, 0), V3(3, 1, 0), V3(3, 0, 1)}, {{0, 1, 2}}));
+  const Q turn(Eigen::AngleAxisd(0.4, V3(1, 2, 0).normalized()));
+  CHECK(with_mesh.clearance_bound(cube, V3(1.8, 0.2, 0.3), turn) == with_mesh.clearance(cube, V3(1.8, 0.2, 0.3), turn));
+  const World3D empty;
+  CHECK(empty.clearance_bound(cube, V3::Zero(), Q::Identity()) == std::numeric_limits<double>::infinity());
+  CHECK_THROWS_WITH(wall.clearance_bound(cube, V3(std::nan(""), 0, 0), Q::Identity()),
+                    Catch::Contains("World3D::clearance_bound: position must be finite"));
+}
+
+TEST_CASE("3-D valid_prefix equals segment_valid step by step along random paths", "[world3d][validity3d]") {
+  // SpatialValidityChecker::valid_prefix shares each state's clearance between the two segments
+  // meeting there; its answer must be that of segment_valid applied to each segment in turn.
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  World3D world;
+  for (int i = 0; i < 25; ++i) world.add_sphere(random_point(rng, 0.0, 4.0), 0.05 + 0.3 * unit(rng));
+  for (int i = 0; i < 15; ++i)
+    world.add_box(random_point(rng, 0.0, 4.0), random_point(rng, 0.02, 0.8), random_rotation(rng).toRotationMatrix());
+  const Body3D body(std::vector<kinoplan::collision::Shape3D>{Box3(V3::Zero(), V3(0.4, 0.15, 0.1)),
+                                                              Sphere(V3(0.25, 0, 0), 0.08)});
+  kinoplan::collision::StateBounds bounds{Eigen::VectorXd::Constant(13, -100), Eigen::VectorXd::Constant(13, 100)};
+  bounds.upper(2) = 3.5;  // z <= 3.5: bounds cut paths too
+  const Checker checker(world, body, RigidBody3D(), 0.01, bounds);
+  int full = 0, cut = 0, invalid_start = 0;
+  for (int trial = 0; trial < 1500; ++trial) {
+    std::vector<RigidBody3D::State> path{rigid_state(random_point(rng, 0.0, 4.0), random_rotation(rng))};
+    const V3 step = random_point(rng, -1.0, 1.0).normalized() * (0.02 + 0.25 * unit(rng));
+    const Q turn(Eigen::AngleAxisd(0.3 * unit(rng), random_point(rng, -1.0, 1.0).normalized()));
+    for (int k = 1; k <= 10; ++k) {
+      const RigidBody3D::State& p = path.back();
+      const Q h(p(6), p(7), p(8), p(9));
+      path.push_back(rigid_state(p.head<3>() + step, h * turn));
+    }
+    int expected = checker.is_valid(path[0]) ? 10 : -1;
+    for (int k = 1; k <= 10 && expected == 10; ++k)
+      if (!checker.segment_valid(path[static_cast<std::size_t>(k) - 1], path[static_cast<std::size_t>(k)]))
+        expected = k - 1;
+    INFO("trial " << trial);
+    REQUIRE(checker.valid_prefix(path.data(), 10) == expected);
+    (expected == 10 ? full : expected < 0 ? invalid_start : cut)++;
+  }
+  INFO("full " << full << ", cut " << cut << ", invalid start " << invalid_start);
+  REQUIRE(full > 100);
+  REQUIRE(cut > 100);
+  REQUIRE(invalid_start > 100);
+  auto bad = rigid_state(V3::Zero(), Q::Identity());
+  bad(0) = std::nan("");
+  CHECK_THROWS_WITH(checker.valid_prefix(&bad, 0), Catch::Contains("SpatialValidityChecker::valid_prefix: x[0]"));
+  const auto start = rigid_state(V3::Zero(), Q::Identity());
+  CHECK_THROWS_WITH(checker.valid_prefix(&start, -1), Catch::Contains("n must be non-negative"));
+}
+
 TEST_CASE("trajectory_valid finds the contact time of a spinning body flying into a wall", "[world3d][validity3d]") {
   const RigidBody3D spacecraft;
   World3D world;

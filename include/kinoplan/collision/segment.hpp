@@ -113,6 +113,13 @@ template <class Collides, class Clearance>
 std::optional<double> bisect_segment(double motion, double tolerance, double c_a, double c_b, std::optional<double> found,
                                      Collides&& collides, Clearance&& clearance, bool earliest);
 
+/// Throws kinoplan::invalid_argument naming `where` when a segment's motion bound is not finite
+/// or exceeds 2^60 tolerances (the bisection's fixed stack would not suffice).
+inline void check_segment_motion(double motion, double tolerance, const char* where) {
+  if (!(motion / tolerance <= 1.152921504606846976e18))  // 2^60, also false for NaN
+    check::fail(where, "segment motion " + check::format_number(motion) + " exceeds 2^60 * tolerance");
+}
+
 /// Smallest bisection parameter s in (0, 1] at which a checked configuration collides
 /// (earliest = true), or any such s (earliest = false); nullopt when every piece is certified or
 /// accepted (see the file comment). `motion` is the segment's motion bound M over [0, 1]; the
@@ -126,8 +133,7 @@ std::optional<double> bisect_segment(double motion, double tolerance, double c_a
 template <class Collides, class Clearance>
 std::optional<double> first_collision(double motion, double tolerance, Collides&& collides, Clearance&& clearance,
                                       bool earliest, const char* where) {
-  if (!(motion / tolerance <= 1.152921504606846976e18))  // 2^60, also false for NaN
-    check::fail(where, "segment motion " + check::format_number(motion) + " exceeds 2^60 * tolerance");
+  check_segment_motion(motion, tolerance, where);
   const double c_a = clearance(0.0);
   const double c_b = clearance(1.0);
   std::optional<double> found;

@@ -219,7 +219,7 @@ public:
       robot_.motion_bounds(seg, motion);
       for (std::size_t i = 0; i < robot_.body_count(); ++i) {
         if (motion[i] < clearance_before[i] + clearance_after[i]) continue;  // certified at once
-        check_motion(motion[i], "PlanarValidityChecker::valid_prefix");
+        check_segment_motion(motion[i], tolerance_, "PlanarValidityChecker::valid_prefix");
         const Footprint& body = robot_.body(i);
         Pose2DList at;
         auto pose_at = [&](double s) -> const Eigen::Vector3d& {
@@ -292,10 +292,6 @@ private:
     return true;
   }
 
-  void check_motion(double motion, const char* where) const {
-    if (!(motion / tolerance_ <= 1.152921504606846976e18))  // 2^60, also false for NaN
-      check::fail(where, "segment motion " + check::format_number(motion) + " exceeds 2^60 * tolerance");
-  }
 
   bool collides_unchecked(const State& x) const {
     Pose2DList poses;

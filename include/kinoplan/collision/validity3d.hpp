@@ -74,9 +74,11 @@ namespace kinoplan::collision {
 ///   mesh wall is crossed only when a body point passes through a triangle, and the guarantee for
 ///   meshes is that a segment reported valid never has a body point farther than tolerance / 2
 ///   beyond the mesh surface on a crossing. Use solid shapes for thick obstacles.
-/// - The clearances are those of World3D::clearance (FCL; errors below 1e-10 in its tests). If
-///   they overestimate the true distance by at most delta, a certified piece can penetrate by less
-///   than delta.
+/// - The clearances are the lower bounds of World3D::clearance_bound (separating axes, bounding
+///   balls, exact ball-box distances; World3D::clearance itself with meshes): a lower bound keeps
+///   the certificate sound and only costs more bisection where it is loose. If they overestimate
+///   the true distance by at most delta (rounding), a certified piece can penetrate by less than
+///   delta.
 /// - Bounds and phase constraints are checked at the states given (both ends of a segment, every
 ///   sample of a trajectory), not between them: the checker knows only the pose between samples.
 ///
@@ -155,6 +157,44 @@ public:
     return !first_collision(pose_unchecked(x0), pose_unchecked(x1), false).has_value();
   }
 
+  /// The longest valid prefix of the path x[0], ..., x[n] (a primitive's states): the largest
+  /// k <= n such that x[0..k] are valid (is_valid) and every segment between consecutive states
+  /// is free (segment_valid); -1 when x[0] itself is invalid. The answers of segment_valid step by
+  /// step, with each state's clearance computed once: it serves both segments that meet there,
+  /// and a positive clearance also decides that the state does not collide (segment_valid asks
+  /// the world four times per segment: collides and clearance at both ends).
+  int valid_prefix(const State* x, int n) const {
+    if (n < 0) check::fail("SpatialValidityChecker::valid_prefix", "n must be non-negative, got " + std::to_string(n));
+    validate(x[0], "SpatialValidityChecker::valid_prefix", "x[0]");
+    Pose before = pose_unchecked(x[0]);
+    double clearance_before = 0.0;
+    if (!constraints_.satisfied(x[0]) || !free_clearance(before, clearance_before)) return -1;
+    for (int k = 1; k <= n; ++k) {
+      validate(x[k], "SpatialValidityChecker::valid_prefix", "x[k]");
+      const Pose after = pose_unchecked(x[k]);
+      double clearance_after = 0.0;
+      if (!constraints_.satisfied(x[k]) || !free_clearance(after, clearance_after)) return k - 1;
+      const Eigen::Vector3d dp = after.position - before.position;
+      const Relative rel = relative(before, after);
+      const double motion = dp.norm() + radius_ * rel.angle;  // M(0, 1), see the class doc
+      if (!(motion < clearance_before + clearance_after)) {  // not certified at once
+        check_segment_motion(motion, tolerance_, "SpatialValidityChecker::valid_prefix");
+        auto collides = [&](double s) {
+          return world_->collides(body_, before.position + s * dp, turned(before.orientation, rel, s));
+        };
+        auto clearance = [&](double s) {
+          return world_->clearance_bound(body_, before.position + s * dp, turned(before.orientation, rel, s));
+        };
+        if (collision::bisect_segment(motion, tolerance_, clearance_before, clearance_after, std::nullopt, collides,
+                                      clearance, false))
+          return k - 1;
+      }
+      before = after;
+      clearance_before = clearance_after;
+    }
+    return n;
+  }
+
   /// Checks every sample (is_valid) and every segment between consecutive samples (as
   /// segment_valid). The first invalid time is the earliest (in the order of the samples)
   /// sample time, or interpolated time of a colliding checked pose, found: an invalid sample at
@@ -210,6 +250,13 @@ private:
     check::finite(x, where, name);
   }
 
+  // A lower bound on the clearance of the body at pose p into `out` (World3D::clearance_bound);
+  // false when it collides (bound 0 and World3D::collides).
+  bool free_clearance(const Pose& p, double& out) const {
+    out = world_->clearance_bound(body_, p.position, p.orientation);
+    return out > 0.0 || !world_->collides(body_, p.position, p.orientation);
+  }
+
   Pose pose_unchecked(const State& x) const {
     const auto q = sys_.configuration(x);
     if (q.size() < 7)
@@ -231,7 +278,7 @@ private:
       return world_->collides(body_, a.position + s * dp, turned(a.orientation, rel, s));
     };
     auto clearance = [&](double s) {
-      return world_->clearance(body_, a.position + s * dp, turned(a.orientation, rel, s));
+      return world_->clearance_bound(body_, a.position + s * dp, turned(a.orientation, rel, s));
     };
     return collision::first_collision(motion, tolerance_, collides, clearance, earliest,
                                       "SpatialValidityChecker::segment_valid");

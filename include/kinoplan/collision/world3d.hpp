@@ -97,6 +97,25 @@ public:
   /// distances in the tests, the largest seen 3e-15; meshes too). Same input checks as collides.
   double clearance(const Body3D& body, const Eigen::Vector3d& position, const Eigen::Quaterniond& orientation) const;
 
+  /// A lower bound on clearance(), positive only when the body is collision-free, for the segment
+  /// certificates (any lower bound keeps them sound; SpatialValidityChecker uses this one). Without
+  /// meshes it needs no GJK: a cylinder is replaced by its bounding box (the box contains it, so
+  /// the distance to the box bounds the distance to the cylinder from below), and each pair of
+  /// solids gets the largest of three lower bounds,
+  ///   - the bounding balls: |c1 - c2| - r1 - r2;
+  ///   - ball and box: the distance from the ball's centre to the box (clamped in the box frame)
+  ///     minus the radius, exact;
+  ///   - box and box: the largest gap |t . L| - sum_i h1_i |a_i . L| - sum_j h2_j |b_j . L| over
+  ///     the 15 axes of the separating-axis test (the 6 face normals and the 9 edge cross
+  ///     products): the projections of the two boxes onto a unit L are that far apart, so no two
+  ///     points are closer; exact when the closest features are a face and anything, or two
+  ///     edges, and no gap is positive exactly when the boxes overlap (the separating-axis theorem);
+  /// and the minimum over the pairs (pairs whose bounding balls are farther than the best so far
+  /// are skipped). With a mesh in the world or the body this is clearance() itself. Same input
+  /// checks as collides.
+  double clearance_bound(const Body3D& body, const Eigen::Vector3d& position,
+                         const Eigen::Quaterniond& orientation) const;
+
 private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
