@@ -145,7 +145,7 @@ void set_option(PlannerOptions& o, const std::string& name, py::handle v) {
 py::dict stats_dict(const planners::PlannerStats& s) {
   return py::dict("iterations"_a = s.iterations, "nodes"_a = s.nodes, "swath_points"_a = s.swath_points,
                   "propagations"_a = s.propagations, "collision_checks"_a = s.collision_checks, "splits"_a = s.splits,
-                  "rejected_solutions"_a = s.rejected_solutions, "time"_a = s.time);
+                  "rejected_solutions"_a = s.rejected_solutions, "goal_shots"_a = s.goal_shots, "time"_a = s.time);
 }
 
 py::dict progress_dict(const planners::PlannerProgress& p) {

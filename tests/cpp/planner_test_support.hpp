@@ -85,15 +85,16 @@ inline kp::planners::PlannerOptions rdt_test_options(std::uint64_t seed) {
 }
 
 // The plan re-simulated here, independently: ends in X_G (or, for an approximate plan, where the
-// result says) and is valid; its actions lie in U and last multiples of h.
+// result says) and is valid; its actions lie in U and (unless `whole_steps` is false: a plan ending
+// with an exact steering maneuver, PlannerOptions::goal_steer) last multiples of h.
 template <class S, class Checker, class Result>
 void check_plan(const kp::io::Scenario& scenario, const S& sys, const Checker& checker,
-                const typename S::State& x0, const Result& result, double h) {
+                const typename S::State& x0, const Result& result, double h, bool whole_steps = true) {
   REQUIRE(result.solved);
   for (const auto& segment : result.controls.segments()) {
     REQUIRE(sys.action_set().contains(segment.action));
     const double n = segment.duration / h;
-    REQUIRE(std::abs(n - std::round(n)) < 1e-9 * std::round(n));
+    if (whole_steps) REQUIRE(std::abs(n - std::round(n)) < 1e-9 * std::round(n));
   }
   kp::RK4 rk4;
   const auto trajectory = kp::simulate(sys, x0, result.controls, rk4, h);

@@ -20,6 +20,7 @@
 #include "kinoplan/core/action_set.hpp"
 #include "kinoplan/core/goal.hpp"
 #include "kinoplan/core/sampler.hpp"
+#include "kinoplan/curves/reeds_shepp.hpp"
 #include "kinoplan/io/scenario.hpp"
 #include "kinoplan/planners/rdt.hpp"
 #include "kinoplan/sim/integrators.hpp"
@@ -229,6 +230,9 @@ TEST_CASE("RDT refuses bad options and bad problems with clear messages", "[rdt]
     REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.grid_candidates = 0; })), Contains("rdt: grid_candidates"));
     REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.obstacle_fraction = 0.0; })), Contains("rdt: obstacle_fraction"));
     REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.obstacle_fraction = 1.5; })), Contains("rdt: obstacle_fraction"));
+    REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.goal_steer = -0.1; })), Contains("rdt: goal_steer must lie in [0, 1]"));
+    REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.goal_steer = 1.5; })), Contains("rdt: goal_steer must lie in [0, 1]"));
+    REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.goal_steer = std::nan(""); })), Contains("rdt: goal_steer"));
     REQUIRE_NOTHROW(plan(with([](auto& o) { o.primitive_duration = 0.15; })));  // 3 steps, despite rounding
     // Bad problems (the empty scenario's system is a SimpleCar).
     if constexpr (std::is_same_v<S, kp::systems::SimpleCar>) {
@@ -291,4 +295,84 @@ TEST_CASE("The control grid respects restricted coordinates and the box", "[rdt]
   kp::ActionSet<1> unbounded(A1(-std::numeric_limits<double>::infinity()), A1(1.0));
   REQUIRE_THROWS_WITH(kp::planners::detail::candidate_controls<A1>(unbounded, "rdt"),
                       Catch::Matchers::Contains("rdt: the action set has no U_d and coordinate 0"));
+}
+
+TEST_CASE("RDT goal steering: the first vertex's Reeds-Shepp shot reaches the goal centre in the empty world",
+          "[rdt][goal_steer]") {
+  // The empty world's car has continuous speeds: its exact steering is the Reeds-Shepp path of
+  // radius L / tan(phi_max). With goal_steer = 1 and no goal bias, the first extension's vertex
+  // shoots, and in an empty world the shot is free: one iteration, and the plan is the primitive
+  // followed by the shortest Reeds-Shepp path from the vertex to the centre of X_G.
+  PlannerOptions options = rdt_test_options(3);
+  options.goal_bias = 0.0;
+  options.goal_steer = 1.0;
+  const bool bidirectional = GENERATE(false, true);
+  CAPTURE(bidirectional);
+  const kp::io::Scenario scenario = scenario_named("empty");
+  with_checker(scenario, [&](const auto& sys, const auto& checker) {
+    using S = std::decay_t<decltype(sys)>;
+    if constexpr (std::is_same_v<S, kp::systems::SimpleCar>) {
+      const Eigen::Vector3d x0 = scenario.start;
+      const auto result = bidirectional
+                              ? kp::planners::rdt_bidirectional(sys, checker, x0, scenario.goal, scenario.bounds, options)
+                              : kp::planners::rdt(sys, checker, x0, scenario.goal, scenario.bounds, options);
+      INFO(result.message << ", " << result.stats.iterations << " iterations");
+      REQUIRE(result.exact);
+      check_plan(scenario, sys, checker, x0, result, options.step, false);
+      REQUIRE(result.stats.iterations == 1);
+      REQUIRE(result.stats.goal_shots == 1);
+      // The plan: one primitive of Delta t to the vertex, then the Reeds-Shepp path from there.
+      const auto& segments = result.controls.segments();
+      REQUIRE(segments.front().duration == Approx(options.primitive_duration).epsilon(1e-12));
+      kp::RK4 rk4;
+      const Eigen::Vector3d vertex =
+          kp::simulate(sys, x0, [&] {
+            kp::ActionTrajectory<2> first;
+            first.append(segments.front().action, segments.front().duration);
+            return first;
+          }(), rk4, options.step).final_state();
+      const Eigen::Vector3d centre = scenario.goal.center();
+      const double radius = sys.minimum_turning_radius();
+      const kp::curves::CurvePath curve = kp::curves::reeds_shepp(vertex, centre, radius);
+      REQUIRE(static_cast<int>(segments.size()) == 1 + curve.size());
+      REQUIRE(result.cost == Approx(options.primitive_duration + curve.length() / sys.parameters().max_speed)
+                                 .epsilon(1e-12));
+      // It ends at the centre (RK4's error over the arcs only), well inside the tolerance box.
+      REQUIRE(manifold_gap(sys.topology(), result.trajectory.final_state(), centre) < 1e-6);
+    } else {
+      FAIL("the empty scenario should have a SimpleCar");
+    }
+  });
+}
+
+TEST_CASE("RDT goal steering solves the point mass with time-optimal shots, and is ignored without steering",
+          "[rdt][goal_steer]") {
+  PlannerOptions options = rdt_test_options(6);
+  options.goal_steer = 0.2;
+  // The double integrator's shot is bang-coast-bang on each axis: RK4 integrates it exactly, so
+  // the plan ends at the centre of X_G to rounding.
+  plan_scenario("point_mass_polygons", options, [&](const auto& scenario, const auto& sys, const auto& checker,
+                                                    const auto& x0, const auto& result) {
+    INFO(result.message << ", " << result.stats.goal_shots << " shots");
+    REQUIRE(result.exact);
+    check_plan(scenario, sys, checker, x0, result, options.step, false);
+    REQUIRE(result.stats.goal_shots > 0);
+    const Eigen::VectorXd end = result.trajectory.final_state();
+    const bool by_shot = (end - scenario.goal.center()).cwiseAbs().maxCoeff() < 1e-9;
+    REQUIRE(by_shot);  // at this seed a shot ends the search (the tree alone stops at the goal's boundary)
+  });
+  // The second-order car has no steering function: goal_steer changes nothing, not even the
+  // random sequence.
+  auto controls_of = [&](double goal_steer) {
+    PlannerOptions o = rdt_test_options(2);
+    o.goal_steer = goal_steer;
+    std::vector<std::pair<Eigen::VectorXd, double>> out;
+    plan_scenario("second_order_car", o, [&](const auto&, const auto&, const auto&, const auto&, const auto& result) {
+      REQUIRE(result.exact);
+      REQUIRE(result.stats.goal_shots == 0);
+      for (const auto& s : result.controls.segments()) out.emplace_back(Eigen::VectorXd(s.action), s.duration);
+    });
+    return out;
+  };
+  REQUIRE(controls_of(1.0) == controls_of(0.0));
 }

@@ -137,6 +137,23 @@ def test_plot_plan_draws_tree_and_path(tmp_path):
     assert (tmp_path / "plan.png").stat().st_size > 1000
 
 
+def test_goal_steering_ends_at_the_goal_centre_with_a_reeds_shepp_path():
+    """goal_steer = 1 without goal bias in the empty world: the first vertex's exact shot is free,
+    so one iteration solves it, and the plan (one primitive, then the shortest Reeds-Shepp path of
+    radius L / tan(phi_max)) ends at the centre of X_G."""
+    scenario = kp.scenarios.get("empty")
+    result = kp.plan(scenario, "rrt", seed=3, goal_bias=0.0, goal_steer=1.0)
+    independent_check(scenario, result)
+    assert result.stats["iterations"] == 1 and result.stats["goal_shots"] == 1
+    vertex = result.tree.states[1]
+    car = scenario.system
+    radius = car.wheelbase / math.tan(car.max_steer)
+    assert car.minimum_turning_radius == pytest.approx(radius, rel=1e-15)
+    path = kp.curves.reeds_shepp(vertex, scenario.goal.center, radius=radius)
+    assert result.cost == pytest.approx(0.5 + path.length / car.action_upper[0], rel=1e-12)
+    assert result.trajectory.final_state == pytest.approx(scenario.goal.center, abs=1e-6)
+
+
 def test_bad_input_raises_value_or_type_error():
     scenario = kp.scenarios.get("empty")
     with pytest.raises(ValueError, match="unknown planner 'rrt-magic'"):
@@ -148,6 +165,8 @@ def test_bad_input_raises_value_or_type_error():
             kp.plan(scenario, "rrt", time_limit=bad)
     with pytest.raises(ValueError, match="goal_bias"):
         kp.plan(scenario, "rrt", goal_bias=1.5)
+    with pytest.raises(ValueError, match="goal_steer must lie in \\[0, 1\\]"):
+        kp.plan(scenario, "rrt", goal_steer=-0.5)
     with pytest.raises(ValueError, match="multiple of step"):
         kp.plan(scenario, "rrt", primitive_duration=0.33, step=0.1)
     with pytest.raises(ValueError, match="max_iterations must be positive"):

@@ -94,7 +94,13 @@ struct PlannerOptions {
   double obstacle_fraction = 0.5;
   /// Clip each primitive at the integration step nearest to alpha(i) (Section 14.4.3: "the
   /// trajectory may even be clipped early to avoid overshooting alpha(i)"); candidates are then
-  /// ranked by the nearest state along them instead of their end state.
+  /// ranked by the nearest state along them instead of their end state. Only at the indexed
+  /// states (multiples of swath_stride): an edge ending elsewhere would end at a point NEAREST
+  /// never returns, so with the automatic stride of a grid U (the primitive's length) primitives
+  /// stay whole. Not toward the samples drawn in X_G (goal_bias): the point nearest a small X_G is
+  /// extended again and again, and clipped primitives pile up short edges at the closest approach
+  /// instead of driving past it on their whole length. Measured with kinoplan-bench plan
+  /// (docs/planners.md).
   bool clip_at_sample = true;
   /// Resolution of the RDT family's indexed swath (tree.hpp): along each edge the states at
   /// multiples of this many steps from its start are the candidates for NEAREST (>= 0). 0 =
@@ -116,6 +122,12 @@ struct PlannerOptions {
   /// With a curve metric: the nearest point of the swath under the curve is sought among this
   /// many nearest under the topology metric (approximate); 0 = exact (KdTree::nearest_dominating).
   int curve_candidates = 0;
+  /// RDT family (rrt, rrt-random, birrt, rrt-rc), systems with an exact steering function only
+  /// (Dubins / Reeds-Shepp car, differential drive in wheel form, double integrator): the
+  /// probability in [0, 1] that a new vertex of the forward tree tries the exact maneuver to the
+  /// centre of X_G, which ends the search when it is violation-free (planners/goal_steer.hpp).
+  /// Ignored by systems without one. 0 turns it off.
+  double goal_steer = 0.0;
   /// Called by the planner's thread about every `progress_interval` seconds and once when it
   /// returns (for progress bars; may be empty). It must not throw.
   std::function<void(const PlannerProgress&)> progress;
@@ -175,6 +187,8 @@ struct PlannerOptions {
       check::fail(where, "max_candidates must be positive, got " + std::to_string(max_candidates));
     if (grid_candidates < 1)
       check::fail(where, "grid_candidates must be positive, got " + std::to_string(grid_candidates));
+    if (std::isnan(goal_steer) || goal_steer < 0.0 || goal_steer > 1.0)
+      check::fail(where, "goal_steer must lie in [0, 1], got " + check::format_number(goal_steer));
     if (swath_stride < 0)
       check::fail(where, "swath_stride must be non-negative (0: automatic), got " + std::to_string(swath_stride));
     if (curve_candidates < 0)
@@ -217,6 +231,8 @@ struct PlannerStats {
   /// Goal vertices whose re-simulated plan was refused (ends just outside X_G by rounding, or
   /// invalid); the search went on after each.
   std::uint64_t rejected_solutions = 0;
+  /// Exact maneuvers to the centre of X_G tried from new vertices (PlannerOptions::goal_steer).
+  std::uint64_t goal_shots = 0;
   double time = 0.0;                   ///< seconds from the start of planning to the return
 };
 

@@ -222,9 +222,11 @@ public:
 
   /// The LPM from point `pid` toward `alpha` and the insertion of the best candidate's
   /// violation-free prefix (cut at the first state for which stop(x) holds). A point with nothing
-  /// left to try is deactivated.
+  /// left to try is deactivated. `clip`: clip the candidates at the state nearest alpha when
+  /// options.clip_at_sample is set (the RDT passes false toward a goal sample: see
+  /// PlannerOptions::clip_at_sample).
   template <class Stop>
-  Extension extend(int pid, const State& alpha, Stop&& stop) {
+  Extension extend(int pid, const State& alpha, Stop&& stop, bool clip = true) {
     const Model& m = model_ref();
     const std::vector<Action>& fixed = m.fixed;
     const int steps = m.steps;
@@ -269,12 +271,15 @@ public:
                            [path](int k, const State& xk) { path[k] = xk; });
       stats_.propagations += static_cast<std::uint64_t>(steps);
       Candidate& cand = candidates_[c];
-      if (options_.clip_at_sample) {
-        // Clipped at the state nearest alpha; with a curve metric "nearest" along the primitive
+      if (clip && options_.clip_at_sample) {
+        // Clipped at the indexed state nearest alpha (multiples of the swath stride: an edge cut
+        // elsewhere would end at a point NEAREST never returns; a stride of at least the
+        // primitive's length leaves it whole); with a curve metric "nearest" along the primitive
         // is judged by the topology metric (the curve costs a few microseconds per state) and the
         // clipped state is scored by the curve.
         cand.score = std::numeric_limits<double>::infinity();
-        for (int k = 1; k <= steps; ++k) {
+        const int stride = tree_.swath_stride();
+        for (int k = std::min(stride, steps); k <= steps; k += stride) {
           const double d = topology_.distance(path[k], alpha);
           if (d < cand.score) {
             cand.score = d;

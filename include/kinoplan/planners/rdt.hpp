@@ -63,6 +63,7 @@
 #include "kinoplan/core/trajectory.hpp"
 #include "kinoplan/planners/common.hpp"
 #include "kinoplan/planners/extend.hpp"
+#include "kinoplan/planners/goal_steer.hpp"
 #include "kinoplan/planners/tree.hpp"
 #include "kinoplan/planners/verify.hpp"
 #include "kinoplan/sim/integrators.hpp"
@@ -236,7 +237,8 @@ public:
       : sys_(sys), checker_(checker), goal_(goal), options_(options), where_(where), refine_(refine), clock_(options_),
         sampler_(sample_topology(sys.topology(), sample_bounds, where), options.seed),
         grower_(make_extender(sys, checker, x0, options_, sampler_, stats_, rdt_metric(sys, options_, false), refine,
-                              where)) {
+                              where)),
+        shot_(sys, checker, goal, options_, where) {
     best_distance_ = goal_.distance(grower_.tree().point(0));
   }
 
@@ -252,22 +254,23 @@ public:
       if (refine_) next_model();
       ++stats_.iterations;
       // alpha(i): goal-biased dense random sequence.
-      const State alpha = options_.goal_bias > 0.0 && sampler_.uniform() < options_.goal_bias
-                              ? sample_goal<State>(goal_, sampler_)
-                              : sampler_.sample();
+      const bool goal_sample = options_.goal_bias > 0.0 && sampler_.uniform() < options_.goal_bias;
+      const State alpha = goal_sample ? sample_goal<State>(goal_, sampler_) : sampler_.sample();
       const nn::Neighbor near = grower_.nearest(alpha);  // Figure 14.19, line 3
       if (near.id < 0) {
         if (refine_ && grower_.model_count() > 1) continue;  // other models may have primitives left
         why = "no extensible point left";
         break;
       }
-      const auto ext = grower_.extend(near.id, alpha, in_goal);  // lines 4-6
+      const auto ext = grower_.extend(near.id, alpha, in_goal, !goal_sample);  // lines 4-6
       track_nearest(ext);
       // Section 14.3.4 step 5: a solution is declared only once the simulator confirms it.
       if (ext.stopped) {
         done = accept(ext.vertex, result);
-        if (done) why = "goal reached";
+      } else if (ext.vertex >= 0 && shot_.attempt(tree.state(ext.vertex), sampler_, stats_)) {
+        done = shot_.accept(edges_to(tree, ext.vertex), tree.point(0), result, clock_.start(), options_, stats_);
       }
+      if (done) why = "goal reached";
     }
     if (!done) approximate(result, why);
     result.message = why;
@@ -340,6 +343,7 @@ private:
   RunClock<S> clock_;
   RandomSampler<State> sampler_;
   TreeExtender<S, Checker> grower_;
+  GoalSteer<S, Checker> shot_;
   int best_point_ = 0;
   double best_distance_ = std::numeric_limits<double>::infinity();
   std::uint64_t spent_ = 0;  // iterations in the current model (refine)
@@ -372,7 +376,8 @@ public:
         forward_(make_extender(sys, checker, x0, options_, sampler_, stats_, rdt_metric(sys, options_, false), false,
                                where)),
         backward_(make_extender(reversed_, checker, goal_root(), options_, sampler_, stats_, rdt_metric(sys, options_, true),
-                                false, where)) {
+                                false, where)),
+        shot_(sys, checker, goal, options_, where) {
     best_distance_ = goal_.distance(forward_.tree().point(0));
   }
 
@@ -387,9 +392,8 @@ public:
       why = clock_.stop_reason(stats_, nodes, best_distance_);
       if (!why.empty()) break;
       ++stats_.iterations;
-      const State alpha = options_.goal_bias > 0.0 && sampler_.uniform() < options_.goal_bias
-                              ? sample_goal<State>(goal_, sampler_)
-                              : sampler_.sample();
+      const bool goal_sample = options_.goal_bias > 0.0 && sampler_.uniform() < options_.goal_bias;
+      const State alpha = goal_sample ? sample_goal<State>(goal_, sampler_) : sampler_.sample();
       // Balanced (Figure 5.24): the smaller tree explores, the other follows its new state.
       const bool forward_explores = forward_.tree().vertex_count() <= backward_.tree().vertex_count();
       State target = alpha;
@@ -401,17 +405,24 @@ public:
         const State goal_point = target;
         const auto close = [&](const State& x) { return follows && topology.distance(x, goal_point) <= tolerance; };
         if (forward_turn) {
-          const auto ext = forward_.extend(near.id, target, [&](const State& x) { return goal_.contains(x) || close(x); });
+          const auto ext = forward_.extend(
+              near.id, target, [&](const State& x) { return goal_.contains(x) || close(x); }, follows || !goal_sample);
           if (ext.vertex < 0) break;
           track_nearest(ext);
           if (ext.stopped && goal_.contains(forward_.tree().state(ext.vertex))) {
             done = accept(edges_to(forward_.tree(), ext.vertex), result);
             if (done) break;
           }
+          const State& reached = forward_.tree().state(ext.vertex);
+          if (!ext.stopped && shot_.attempt(reached, sampler_, stats_)) {
+            done = shot_.accept(edges_to(forward_.tree(), ext.vertex), forward_.tree().point(0), result,
+                                clock_.start(), options_, stats_);
+            if (done) break;
+          }
           done = connect(ext, true, result);
           target = forward_.tree().state(ext.vertex);
         } else {
-          const auto ext = backward_.extend(near.id, target, close);
+          const auto ext = backward_.extend(near.id, target, close, follows || !goal_sample);
           if (ext.vertex < 0) break;
           done = connect(ext, false, result);
           target = backward_.tree().state(ext.vertex);
@@ -524,6 +535,7 @@ private:
   RandomSampler<State> sampler_;
   TreeExtender<S, Checker> forward_;
   TreeExtender<ReversedSystem<S>, Checker> backward_;
+  GoalSteer<S, Checker> shot_;
   int best_point_ = 0;
   double best_distance_ = std::numeric_limits<double>::infinity();
 };

@@ -76,34 +76,6 @@
 namespace kinoplan::planners {
 namespace detail {
 
-/// Integrates maneuver m from x0 as kinoplan::simulate does (segment by segment, ceil(d / h)
-/// equal substeps each, RK4) and calls visit(previous, next, t_next) per substep; visit returns
-/// false to stop (the integration of the current segment then finishes unobserved). Returns the
-/// final state (of the whole maneuver), and adds the substeps to `propagations`.
-template <System S, class Path, class Visit>
-typename S::State integrate_maneuver(const S& sys, const typename S::State& x0, const Path& m, double h,
-                                     std::uint64_t& propagations, Visit&& visit) {
-  using State = typename S::State;
-  RK4 integrator;
-  State x = x0;
-  State previous = x0;
-  double elapsed = 0.0;
-  bool going = true;
-  for (int k = 0; k < m.size; ++k) {
-    const double d = m.durations[static_cast<std::size_t>(k)];
-    const int n = substeps_for(d, h);
-    const double sub = d / n;
-    const double begin = elapsed;
-    x = integrator.integrate(sys, x, m.actions[static_cast<std::size_t>(k)], d, n, [&](int j, const State& xj) {
-      if (going) going = visit(static_cast<const State&>(previous), xj, begin + j * sub);
-      previous = xj;
-    });
-    propagations += static_cast<std::uint64_t>(n);
-    elapsed = begin + d;
-  }
-  return x;
-}
-
 /// What the steering planners share: problem, options, sampling, edge checking, verification.
 template <System S, class Checker, class Steering>
 class SteerCommon {
@@ -201,15 +173,8 @@ protected:
   bool accept(const std::vector<Path>& edges, PlanResult<S>& result) {
     ActionTrajectoryOf<S> controls;
     for (const Path& p : edges) p.append_to(controls);
-    PlanResult<S> plan;
-    bool in_goal = false;
-    const bool valid = verify_controls(sys_, checker_, goal_, start_, std::move(controls), options_.step, plan, in_goal);
-    if (!valid || !in_goal) {
-      ++stats_.rejected_solutions;
-      return false;
-    }
-    record_solution(result, std::move(plan), start_time_, options_);
-    return true;
+    return accept_controls(sys_, checker_, goal_, start_, std::move(controls), options_.step, result, start_time_,
+                           options_, stats_);
   }
 
   /// The approximate plan (solved, not exact) along `edges`, when it re-checks valid.

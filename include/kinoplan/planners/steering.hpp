@@ -46,6 +46,7 @@
 #include "kinoplan/curves/dubins.hpp"
 #include "kinoplan/curves/path.hpp"
 #include "kinoplan/curves/reeds_shepp.hpp"
+#include "kinoplan/sim/integrators.hpp"
 #include "kinoplan/systems/integrator_chain.hpp"
 #include "kinoplan/systems/wheeled.hpp"
 
@@ -89,6 +90,38 @@ struct Maneuver {
     for (std::size_t k = 0; k < static_cast<std::size_t>(size); ++k) out.append(actions[k], durations[k]);
   }
 };
+
+namespace detail {
+
+/// Integrates maneuver m from x0 as kinoplan::simulate does (segment by segment, ceil(d / h)
+/// equal substeps each, RK4) and calls visit(previous, next, t_next) per substep; visit returns
+/// false to stop (the integration of the current segment then finishes unobserved). Returns the
+/// final state (of the whole maneuver), and adds the substeps to `propagations`.
+template <System S, class Path, class Visit>
+typename S::State integrate_maneuver(const S& sys, const typename S::State& x0, const Path& m, double h,
+                                     std::uint64_t& propagations, Visit&& visit) {
+  using State = typename S::State;
+  RK4 integrator;
+  State x = x0;
+  State previous = x0;
+  double elapsed = 0.0;
+  bool going = true;
+  for (int k = 0; k < m.size; ++k) {
+    const double d = m.durations[static_cast<std::size_t>(k)];
+    const int n = substeps_for(d, h);
+    const double sub = d / n;
+    const double begin = elapsed;
+    x = integrator.integrate(sys, x, m.actions[static_cast<std::size_t>(k)], d, n, [&](int j, const State& xj) {
+      if (going) going = visit(static_cast<const State&>(previous), xj, begin + j * sub);
+      previous = xj;
+    });
+    propagations += static_cast<std::uint64_t>(n);
+    elapsed = begin + d;
+  }
+  return x;
+}
+
+}  // namespace detail
 
 /// The steering function of the simple car (13.15) with Dubins, Reeds-Shepp or continuous speeds.
 class CarSteering {

@@ -51,16 +51,11 @@ bool verify_controls(const S& sys, const Checker& checker, const Goal& goal, con
   return checker.trajectory_valid(plan.trajectory).valid;
 }
 
-/// Re-simulates the plan made of `edges` (root first; each (action, steps): the action held for
-/// steps * h) from x0 with RK4 and step h, consecutive equal actions merged into one segment.
-/// Fills plan.controls, plan.trajectory, plan.cost (= the duration of the controls) and
-/// plan.goal_distance; `in_goal` tells whether the re-simulated final state lies in X_G. Returns
-/// whether the re-simulated trajectory is valid (checker.trajectory_valid).
-template <System S, class Checker>
-bool verify_plan(const S& sys, const Checker& checker, const Goal& goal, const typename S::State& x0,
-                 const std::vector<std::pair<typename S::Action, int>>& edges, double h, PlanResult<S>& plan,
-                 bool& in_goal) {
-  ActionTrajectoryOf<S> controls;
+/// The action trajectory of the plan made of `edges` (root first; each (action, steps): the
+/// action held for steps * h), consecutive equal actions merged into one segment.
+template <class Action>
+ActionTrajectory<Action::RowsAtCompileTime> edge_controls(const std::vector<std::pair<Action, int>>& edges, double h) {
+  ActionTrajectory<Action::RowsAtCompileTime> controls;
   std::size_t j = 0;
   while (j < edges.size()) {
     int steps = edges[j].second;
@@ -69,7 +64,18 @@ bool verify_plan(const S& sys, const Checker& checker, const Goal& goal, const t
     controls.append(edges[j].first, steps * h);
     j = k;
   }
-  return verify_controls(sys, checker, goal, x0, std::move(controls), h, plan, in_goal);
+  return controls;
+}
+
+/// Re-simulates the plan made of `edges` (edge_controls) from x0 with RK4 and step h. Fills
+/// plan.controls, plan.trajectory, plan.cost (= the duration of the controls) and
+/// plan.goal_distance; `in_goal` tells whether the re-simulated final state lies in X_G. Returns
+/// whether the re-simulated trajectory is valid (checker.trajectory_valid).
+template <System S, class Checker>
+bool verify_plan(const S& sys, const Checker& checker, const Goal& goal, const typename S::State& x0,
+                 const std::vector<std::pair<typename S::Action, int>>& edges, double h, PlanResult<S>& plan,
+                 bool& in_goal) {
+  return verify_controls(sys, checker, goal, x0, edge_controls(edges, h), h, plan, in_goal);
 }
 
 /// Makes the verified exact plan `plan` the solution in `result` and records it (time: seconds
@@ -88,23 +94,33 @@ void record_solution(PlanResult<S>& result, PlanResult<S>&& plan, std::chrono::s
   if (options.on_solution) options.on_solution(record);
 }
 
-/// Section 14.3.4 step 5 for a candidate solution, the plan of `edges` (root first): re-simulated
-/// from x0 and re-checked (verify_plan); when it is valid and ends in X_G it becomes the solution
-/// (record_solution), otherwise stats.rejected_solutions counts it (rounding may put a state on
-/// the boundary of X_G just outside) and the search goes on. Returns whether it was accepted.
+/// Section 14.3.4 step 5 for a candidate solution, the action trajectory `controls`: re-simulated
+/// from x0 and re-checked (verify_controls); when it is valid and ends in X_G it becomes the
+/// solution (record_solution), otherwise stats.rejected_solutions counts it (rounding may put a
+/// state on the boundary of X_G just outside) and the search goes on. Returns whether it was
+/// accepted.
 template <System S, class Checker>
-bool accept_solution(const S& sys, const Checker& checker, const Goal& goal, const typename S::State& x0,
-                     const std::vector<std::pair<typename S::Action, int>>& edges, double h, PlanResult<S>& result,
+bool accept_controls(const S& sys, const Checker& checker, const Goal& goal, const typename S::State& x0,
+                     ActionTrajectoryOf<S> controls, double h, PlanResult<S>& result,
                      std::chrono::steady_clock::time_point start_time, const PlannerOptions& options,
                      PlannerStats& stats) {
   PlanResult<S> plan;
   bool in_goal = false;
-  if (!verify_plan(sys, checker, goal, x0, edges, h, plan, in_goal) || !in_goal) {
+  if (!verify_controls(sys, checker, goal, x0, std::move(controls), h, plan, in_goal) || !in_goal) {
     ++stats.rejected_solutions;
     return false;
   }
   record_solution(result, std::move(plan), start_time, options);
   return true;
+}
+
+/// accept_controls for the plan of `edges` (root first; edge_controls).
+template <System S, class Checker>
+bool accept_solution(const S& sys, const Checker& checker, const Goal& goal, const typename S::State& x0,
+                     const std::vector<std::pair<typename S::Action, int>>& edges, double h, PlanResult<S>& result,
+                     std::chrono::steady_clock::time_point start_time, const PlannerOptions& options,
+                     PlannerStats& stats) {
+  return accept_controls(sys, checker, goal, x0, edge_controls(edges, h), h, result, start_time, options, stats);
 }
 
 /// No verified solution: the plan of `edges` (to the point of the graph nearest X_G) re-simulated
