@@ -215,7 +215,7 @@ TEST_CASE("the RDT plans with and without curve metrics", "[metric][rdt]") {
         check_plan(scenario, sys, checker, x0, result, options.step);
         const auto birrt = kp::planners::rdt_bidirectional(sys, checker, x0, scenario.goal, scenario.bounds, options);
         REQUIRE(birrt.exact);
-        check_plan(scenario, sys, checker, x0, birrt, options.step);
+        check_plan(scenario, sys, checker, x0, birrt, options.step, false);  // a steering bridge lasts any time
       });
     }
   }

@@ -227,7 +227,7 @@ TEST_CASE("RDT refuses bad options and bad problems with clear messages", "[rdt]
     REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.primitive_duration = 0.01; })), Contains("multiple of step"));
     REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.random_controls = -1; })), Contains("rdt: random_controls"));
     REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.max_candidates = 0; })), Contains("rdt: max_candidates"));
-    REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.grid_candidates = 0; })), Contains("rdt: grid_candidates"));
+    REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.grid_candidates = -1; })), Contains("rdt: grid_candidates must be non-negative"));
     REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.obstacle_fraction = 0.0; })), Contains("rdt: obstacle_fraction"));
     REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.obstacle_fraction = 1.5; })), Contains("rdt: obstacle_fraction"));
     REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.goal_steer = -0.1; })), Contains("rdt: goal_steer must lie in [0, 1]"));

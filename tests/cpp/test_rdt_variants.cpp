@@ -51,7 +51,7 @@ TEST_CASE("the bidirectional RDT solves the built-in scenarios and every plan re
       INFO(name << ": " << result.message << ", " << result.stats.iterations << " iterations, " << result.stats.nodes
                 << " nodes, " << result.stats.rejected_solutions << " refused connections");
       REQUIRE(result.exact);
-      check_plan(scenario, sys, checker, x0, result, options.step);
+      check_plan(scenario, sys, checker, x0, result, options.step, false);  // a steering bridge lasts any time
       REQUIRE(result.solutions.size() == 1);
       REQUIRE(result.solutions[0].cost == result.cost);
     });
@@ -61,12 +61,13 @@ TEST_CASE("the bidirectional RDT solves the built-in scenarios and every plan re
 TEST_CASE("bidirectional gap closing never returns an invalid concatenation", "[birdt]") {
   // A connection tolerance of 2 (the car's goal box is 0.5 x 0.5 x 0.25) makes most connections
   // leave a gap the re-simulation cannot absorb: those must be refused, and what is returned must
-  // still re-simulate into X_G without collision.
+  // still re-simulate into X_G without collision. The tricycle and the second-order car have no
+  // steering function: their gaps are closed by plain concatenation.
   std::uint64_t refused = 0;
   for (std::uint64_t seed = 1; seed <= 2; ++seed) {
     PlannerOptions options = rdt_test_options(seed);
     options.connection_tolerance = 2.0;
-    for (const std::string name : {"empty", "forest"}) {
+    for (const std::string name : {"empty/tricycle", "second_order_car"}) {
       on_scenario(name, [&](const auto& scenario, const auto& sys, const auto& checker, const auto& x0) {
         const auto result = kp::planners::rdt_bidirectional(sys, checker, x0, scenario.goal, scenario.bounds, options);
         INFO(name << " seed " << seed << ": " << result.message);
@@ -77,6 +78,34 @@ TEST_CASE("bidirectional gap closing never returns an invalid concatenation", "[
     }
   }
   REQUIRE(refused > 0);  // the refusal path was exercised
+}
+
+TEST_CASE("bidirectional gaps are closed exactly by the steering function where there is one", "[birdt]") {
+  // The same wide tolerance for the Reeds-Shepp car (empty world, forest) and the Dubins car (bug
+  // trap): a connection is bridged by the exact maneuver between the two trees' points, so the
+  // plan contains maneuver segments that are not whole steps, and it re-simulates into X_G.
+  int bridged = 0;
+  for (std::uint64_t seed = 1; seed <= 2; ++seed) {
+    PlannerOptions options = rdt_test_options(seed);
+    options.connection_tolerance = 2.0;
+    for (const std::string name : {"empty", "forest", "bug_trap"}) {
+      on_scenario(name, [&](const auto& scenario, const auto& sys, const auto& checker, const auto& x0) {
+        const auto result = kp::planners::rdt_bidirectional(sys, checker, x0, scenario.goal, scenario.bounds, options);
+        INFO(name << " seed " << seed << ": " << result.message << ", " << result.stats.rejected_solutions
+                  << " refused");
+        REQUIRE(result.exact);
+        check_plan(scenario, sys, checker, x0, result, options.step, false);
+        for (const auto& segment : result.controls.segments()) {
+          const double n = segment.duration / options.step;
+          if (std::abs(n - std::round(n)) > 1e-6) {
+            ++bridged;
+            break;
+          }
+        }
+      });
+    }
+  }
+  REQUIRE(bridged >= 4);  // most of the six plans end through a bridge
 }
 
 TEST_CASE("the backward tree is integrated in reverse time and its edges lead forward to the goal root",

@@ -14,6 +14,7 @@
 #include "kinoplan/sim/simulate.hpp"
 #include "kinoplan/systems/integrator_chain.hpp"
 #include "kinoplan/systems/unicycle.hpp"
+#include "prefix_reference.hpp"
 
 using kinoplan::collision::Footprint;
 using kinoplan::collision::PlanarValidityChecker;
@@ -393,13 +394,9 @@ TEST_CASE("valid_prefix equals segment_valid step by step along random paths", "
       const V3& p = path.back();
       path.push_back(V3(p(0) + step * std::cos(p(2)), p(1) + step * std::sin(p(2)), kinoplan::wrap_angle(p(2) + turn)));
     }
-    int expected = checker.is_valid(path[0]) ? 10 : -1;
-    for (int k = 1; k <= 10 && expected == 10; ++k)
-      if (!checker.segment_valid(path[static_cast<std::size_t>(k) - 1], path[static_cast<std::size_t>(k)]))
-        expected = k - 1;
+    const int expected = prefix_reference::expected_and_count(checker, path, full, cut, invalid_start);
     INFO("trial " << trial);
     REQUIRE(checker.valid_prefix(path.data(), 10) == expected);
-    (expected == 10 ? full : expected < 0 ? invalid_start : cut)++;
   }
   // Every case occurs often.
   REQUIRE(full > 300);

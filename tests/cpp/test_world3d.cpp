@@ -26,6 +26,7 @@
 #include "kinoplan/core/errors.hpp"
 #include "kinoplan/core/trajectory.hpp"
 #include "kinoplan/systems/newton_euler.hpp"
+#include "prefix_reference.hpp"
 
 using kinoplan::collision::Body3D;
 using kinoplan::collision::Box3;
@@ -877,13 +878,9 @@ TEST_CASE("3-D valid_prefix equals segment_valid step by step along random paths
       const Q h(p(6), p(7), p(8), p(9));
       path.push_back(rigid_state(p.head<3>() + step, h * turn));
     }
-    int expected = checker.is_valid(path[0]) ? 10 : -1;
-    for (int k = 1; k <= 10 && expected == 10; ++k)
-      if (!checker.segment_valid(path[static_cast<std::size_t>(k) - 1], path[static_cast<std::size_t>(k)]))
-        expected = k - 1;
+    const int expected = prefix_reference::expected_and_count(checker, path, full, cut, invalid_start);
     INFO("trial " << trial);
     REQUIRE(checker.valid_prefix(path.data(), 10) == expected);
-    (expected == 10 ? full : expected < 0 ? invalid_start : cut)++;
   }
   INFO("full " << full << ", cut " << cut << ", invalid start " << invalid_start);
   REQUIRE(full > 100);

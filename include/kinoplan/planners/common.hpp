@@ -6,6 +6,7 @@
 /// re-simulated from x_I and re-checked before it is returned).
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -82,9 +83,15 @@ struct PlannerOptions {
   int max_candidates = 32;
   /// When U has no U_d (the candidates are the grid of the box U, e.g. 3^6 = 729 controls for six
   /// thrusters), this many of the untried grid controls, drawn at random, are applied per
-  /// extension (> 0). Measured (kinoplan-bench plan): trying all of a large grid costs more than
-  /// the better extension gains; 3 halved the point mass's and the spacecraft's planning times.
-  int grid_candidates = 3;
+  /// extension (>= 0); 0 = automatic, max(3, dim U). Measured (kinoplan-bench plan,
+  /// docs/planners.md): trying all of a large grid costs more than the better extension gains (3
+  /// halved the point mass's and the spacecraft's planning times); 3 suits the 2-D controls of
+  /// the point mass and the second-order car (6 is 1.1x and 1.25x slower there), 6 the
+  /// spacecraft's six thrusters (1.35x faster than 3).
+  int grid_candidates = 0;
+
+  /// grid_candidates, or when 0 the automatic max(3, action_dim).
+  int grid_candidates_for(int action_dim) const { return grid_candidates > 0 ? grid_candidates : std::max(3, action_dim); }
   /// Random controls tried in addition to U_d per extension (best_control only; >= 0). They are
   /// fresh each time, so a point never runs out of primitives when this is positive.
   int random_controls = 0;
@@ -185,8 +192,8 @@ struct PlannerOptions {
       check::fail(where, "primitive_duration / step = " + check::format_number(n) + " steps is too many");
     if (max_candidates < 1)
       check::fail(where, "max_candidates must be positive, got " + std::to_string(max_candidates));
-    if (grid_candidates < 1)
-      check::fail(where, "grid_candidates must be positive, got " + std::to_string(grid_candidates));
+    if (grid_candidates < 0)
+      check::fail(where, "grid_candidates must be non-negative (0: automatic), got " + std::to_string(grid_candidates));
     if (std::isnan(goal_steer) || goal_steer < 0.0 || goal_steer > 1.0)
       check::fail(where, "goal_steer must lie in [0, 1], got " + check::format_number(goal_steer));
     if (swath_stride < 0)

@@ -42,10 +42,10 @@
 
 namespace kinoplan::planners::detail {
 
-/// The exact maneuver from tree states to the centre of X_G (see the file comment), when the
-/// system has a steering function and options.goal_steer > 0; otherwise enabled() is false.
+/// An exact steering maneuver between two states, checked all or nothing (see the file comment),
+/// when the system has a steering function (enabled()).
 template <System S, class Checker>
-class GoalSteer {
+class SteeringShot {
   struct None {
     using Path = Maneuver<typename S::Action, 1>;
   };
@@ -55,37 +55,32 @@ public:
   using Steering = typename std::conditional_t<has_steering_v<S>, SteeringFor<S>, std::type_identity<None>>::type;
   using Path = typename Steering::Path;
 
-  GoalSteer(const S& sys, const Checker& checker, const Goal& goal, const PlannerOptions& options, const char* where)
-      : sys_(sys), checker_(checker), goal_(goal), probability_(options.goal_steer), step_(options.step) {
+  /// Enabled when `enable` and S has a steering function for these parameters.
+  SteeringShot(const S& sys, const Checker& checker, double step, bool enable, const char* where)
+      : sys_(sys), checker_(checker), step_(step) {
     if constexpr (has_steering_v<S>) {
-      if (!(options.goal_steer > 0.0)) return;
+      if (!enable) return;
       try {
         steering_ = std::make_unique<Steering>(make_steering(sys, where));
       } catch (const invalid_argument&) {
         return;  // these parameters have none (the tricycle, the drive in (13.17) form, ...)
       }
-      target_ = goal.center();
-      sys.topology().normalize(target_);
-      if (!checker.is_valid(target_)) steering_.reset();  // no shot can end there
     }
   }
 
   bool enabled() const { return steering_ != nullptr; }
+  void disable() { steering_.reset(); }
 
-  /// With probability goal_steer (a draw from `random` only when enabled), tries the maneuver
-  /// from x, a new vertex, to the centre of X_G; true when it is violation-free (then maneuver()
-  /// is it). Counts its substeps and checks in `stats`.
-  template <class Random>
-  bool attempt(const State& x, Random& random, PlannerStats& stats) {
+  /// The maneuver from `from` to `to` (maneuver(); empty when they coincide to rounding); true when
+  /// it is violation-free. Counts its substeps and checks in `stats`.
+  bool attempt(const State& from, const State& to, PlannerStats& stats) {
     if constexpr (has_steering_v<S>) {
-      if (!enabled() || !(random.uniform() < probability_)) return false;
-      ++stats.goal_shots;
       constexpr int stride = 8;  // the coarse pass tests about every eighth substep
-      const bool planar_curve = requires { steering_->curve(x, target_); };
-      if constexpr (requires { steering_->curve(x, target_); }) {
+      const bool planar_curve = requires { steering_->curve(from, to); };
+      if constexpr (requires { steering_->curve(from, to); }) {
         // An optimal curve of the car or the drive: its exact poses (CurvePath::at) are tested
         // before anything is integrated.
-        const curves::CurvePath curve = steering_->curve(x, target_);
+        const curves::CurvePath curve = steering_->curve(from, to);
         shot_ = steering_->maneuver(curve);
         const int coarse = static_cast<int>(std::ceil(shot_.duration() / (stride * step_)));
         for (int j = 1; j < coarse; ++j) {
@@ -94,12 +89,12 @@ public:
             return false;
         }
       } else {
-        shot_ = steering_->steer(x, target_);
+        shot_ = steering_->steer(from, to);
       }
-      if (shot_.size == 0) return false;  // x is the centre already: the tree's own goal test
+      if (shot_.size == 0) return true;
       states_.clear();
-      states_.push_back(x);
-      integrate_maneuver(sys_, x, shot_, step_, stats.propagations, [&](const State&, const State& next, double) {
+      states_.push_back(from);
+      integrate_maneuver(sys_, from, shot_, step_, stats.propagations, [&](const State&, const State& next, double) {
         states_.push_back(next);
         return true;
       });
@@ -112,8 +107,8 @@ public:
       stats.collision_checks += static_cast<std::uint64_t>(n);
       return valid_prefix(checker_, states_.data(), n) == n;
     } else {
-      (void)x;
-      (void)random;
+      (void)from;
+      (void)to;
       (void)stats;
       return false;
     }
@@ -121,12 +116,50 @@ public:
 
   const Path& maneuver() const { return shot_; }
 
+private:
+  const S& sys_;
+  const Checker& checker_;
+  double step_ = 0.05;
+  std::unique_ptr<Steering> steering_;
+  Path shot_{};
+  std::vector<State> states_;
+};
+
+/// The exact maneuver from tree states to the centre of X_G (see the file comment), when the
+/// system has a steering function and options.goal_steer > 0; otherwise enabled() is false.
+template <System S, class Checker>
+class GoalSteer {
+public:
+  using State = typename S::State;
+
+  GoalSteer(const S& sys, const Checker& checker, const Goal& goal, const PlannerOptions& options, const char* where)
+      : sys_(sys), checker_(checker), goal_(goal), probability_(options.goal_steer), step_(options.step),
+        shot_(sys, checker, options.step, options.goal_steer > 0.0, where) {
+    if (!shot_.enabled()) return;
+    target_ = goal.center();
+    sys.topology().normalize(target_);
+    if (!checker.is_valid(target_)) shot_.disable();  // no shot can end there
+  }
+
+  bool enabled() const { return shot_.enabled(); }
+
+  /// With probability goal_steer (a draw from `random` only when enabled), tries the maneuver
+  /// from x, a new vertex, to the centre of X_G; true when it is violation-free. Counts the shot,
+  /// its substeps and its checks in `stats`.
+  template <class Random>
+  bool attempt(const State& x, Random& random, PlannerStats& stats) {
+    if (!enabled() || !(random.uniform() < probability_)) return false;
+    ++stats.goal_shots;
+    // An empty maneuver: x is the centre already, which the tree's own goal test handles.
+    return shot_.attempt(x, target_, stats) && shot_.maneuver().size > 0;
+  }
+
   /// Section 14.3.4 step 5 (verify.hpp) for the plan of `edges` from x0 (the tree's, root first)
   /// followed by the last successful shot; true when it became the solution in `result`.
   bool accept(const std::vector<std::pair<typename S::Action, int>>& edges, const State& x0, PlanResult<S>& result,
               std::chrono::steady_clock::time_point start_time, const PlannerOptions& options, PlannerStats& stats) {
     auto controls = edge_controls(edges, step_);
-    shot_.append_to(controls);
+    shot_.maneuver().append_to(controls);
     return accept_controls(sys_, checker_, goal_, x0, std::move(controls), step_, result, start_time, options, stats);
   }
 
@@ -136,10 +169,8 @@ private:
   const Goal& goal_;
   double probability_ = 0.0;
   double step_ = 0.05;
-  std::unique_ptr<Steering> steering_;
+  SteeringShot<S, Checker> shot_;
   State target_{};
-  Path shot_{};
-  std::vector<State> states_;
 };
 
 }  // namespace kinoplan::planners::detail

@@ -29,6 +29,11 @@
 ///   checker.segment_valid (so collisions between the samples are caught: the clearance
 ///   certificate of collision/segment.hpp), and only a prefix of the collision-free part is kept
 ///   (obstacle_fraction: "travel only part of the way", L2358).
+/// - Clipping (PlannerOptions::clip_at_sample): a candidate is cut at its indexed state nearest
+///   alpha(i), except toward the samples drawn in X_G, which get whole primitives.
+/// - Goal steering (PlannerOptions::goal_steer, goal_steer.hpp): where the system has an exact
+///   steering function, a new vertex may try the exact maneuver to the centre of X_G; a
+///   violation-free one ends the search (after the same verification as every plan).
 /// - Solution check (Section 14.3.4 step 5): every new state is tested with Goal::contains, and the
 ///   edge is cut at the first state in X_G. The plan (action trajectory root -> goal vertex) is
 ///   re-simulated from x_I with the same integrator and step by kinoplan::simulate and re-checked
@@ -163,7 +168,7 @@ DiscreteTimeModel<typename S::Action> discrete_time_model(const S& sys, const Pl
   const auto& set = sys.action_set();
   if (!set.discrete().empty() && (k == 0 || set.is_finite()))
     return {candidate_controls<Action>(set, where), steps, options.max_candidates};
-  return {control_grid<Action>(set, k == 0 ? 3 : (1 << k) + 1, where), steps, options.grid_candidates};
+  return {control_grid<Action>(set, k == 0 ? 3 : (1 << k) + 1, where), steps, options.grid_candidates_for(set.dim())};
 }
 
 /// A TreeExtender rooted at `root` with the discrete-time model 0 of `sys` (for the backward tree
@@ -359,8 +364,10 @@ private:
 /// by concatenating the forward tree's action trajectory to the point with the backward tree's
 /// from its point to X_G (shifted in time), and the whole is re-simulated from x_I; it is accepted
 /// only if the re-simulated trajectory is violation-free and ends in X_G ("if there is a gap, the
-/// new state trajectory must be checked using the system simulator", Section 14.3.4). The forward
-/// tree also stops in X_G on its own, as in the RDT.
+/// new state trajectory must be checked using the system simulator", Section 14.3.4). Where the
+/// system has an exact steering function (steering.hpp) the gap is closed by the maneuver between
+/// the two points instead, when it is violation-free (Section 14.4.4's BVP solver for the last
+/// gap). The forward tree also stops in X_G on its own, as in the RDT.
 template <System S, class Checker>
 class BiRdtRun {
 public:
@@ -377,7 +384,7 @@ public:
                                where)),
         backward_(make_extender(reversed_, checker, goal_root(), options_, sampler_, stats_, rdt_metric(sys, options_, true),
                                 false, where)),
-        shot_(sys, checker, goal, options_, where) {
+        shot_(sys, checker, goal, options_, where), bridge_(sys, checker, options_.step, true, where) {
     best_distance_ = goal_.distance(forward_.tree().point(0));
   }
 
@@ -482,9 +489,23 @@ private:
       auto edges = edges_to(forward_.tree(), f);
       // The backward tree's edge into w, integrated in reverse time from parent(w), is the motion
       // from w to parent(w) under the same action forward in time: walk from b to the root.
+      std::vector<std::pair<Action, int>> back;
       const auto& bt = backward_.tree();
       for (int w = b; bt.vertex(w).parent >= 0; w = bt.vertex(w).parent)
-        edges.emplace_back(bt.vertex(w).action, bt.vertex(w).steps);
+        back.emplace_back(bt.vertex(w).action, bt.vertex(w).steps);
+      // With a steering function the gap is closed exactly when the maneuver between the two
+      // points is free: a gap left open grows along the backward trajectory (a car's heading
+      // error turns into a lateral one) and mostly misses a small X_G.
+      if (bridge_.enabled() && bridge_.attempt(forward_.tree().state(f), bt.state(b), stats_)) {
+        auto controls = edge_controls(edges, options_.step);
+        bridge_.maneuver().append_to(controls);
+        controls.append(edge_controls(back, options_.step));
+        if (accept_controls(sys_, checker_, goal_, forward_.tree().point(0), std::move(controls), options_.step, result,
+                            clock_.start(), options_, stats_))
+          return true;
+        continue;
+      }
+      edges.insert(edges.end(), back.begin(), back.end());
       if (accept(edges, result)) return true;  // else the gap did not close: the search goes on
     }
     return false;
@@ -536,6 +557,7 @@ private:
   TreeExtender<S, Checker> forward_;
   TreeExtender<ReversedSystem<S>, Checker> backward_;
   GoalSteer<S, Checker> shot_;
+  SteeringShot<S, Checker> bridge_;  // closes the gap of a connection exactly, when S can steer
   int best_point_ = 0;
   double best_distance_ = std::numeric_limits<double>::infinity();
 };
