@@ -318,9 +318,9 @@ double World3D::clearance(const Body3D& body, const Eigen::Vector3d& position,
 
 double World3D::clearance_bound(const Body3D& body, const Eigen::Vector3d& position,
                                 const Eigen::Quaterniond& orientation) const {
+  const fcl::Transform3d placed = placement(position, orientation, "World3D::clearance_bound");
   const detail::BodyGeometry& geometry = body.geometry();
   if (!impl_->all_convex || !geometry.all_convex) return clearance(body, position, orientation);
-  const fcl::Transform3d placed = placement(position, orientation, "World3D::clearance_bound");
   const Eigen::Matrix3d rotation = placed.linear();
   double nearest = std::numeric_limits<double>::infinity();
   for (const Convex& part : geometry.convex) {

@@ -111,7 +111,8 @@ public:
   ///     points are closer; exact when the closest features are a face and anything, or two
   ///     edges, and no gap is positive exactly when the boxes overlap (the separating-axis theorem);
   /// and the minimum over the pairs (pairs whose bounding balls are farther than the best so far
-  /// are skipped). With a mesh in the world or the body this is clearance() itself. Same input
+  /// are skipped), a scan linear in the number of obstacles (no broad phase: the worlds here have
+  /// tens of them). With a mesh in the world or the body this is clearance() itself. Same input
   /// checks as collides.
   double clearance_bound(const Body3D& body, const Eigen::Vector3d& position,
                          const Eigen::Quaterniond& orientation) const;
