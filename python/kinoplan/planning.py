@@ -67,7 +67,7 @@ class PlanResult:
         time: seconds of planning.
         goal_distance: ``Goal.distance`` of the final state (0 for an exact plan).
         stats: iterations, nodes, swath_points, propagations, collision_checks, splits,
-            rejected_solutions, time.
+            rejected_solutions, goal_shots, time.
         solutions: every verified solution in the order found, shape (k, 2): (time, cost); anytime
             planners record each improvement.
         tree: the search graph (:class:`PlanTree`).

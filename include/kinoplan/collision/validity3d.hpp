@@ -162,7 +162,8 @@ public:
   /// is free (segment_valid); -1 when x[0] itself is invalid. The answers of segment_valid step by
   /// step, with each state's clearance computed once: it serves both segments that meet there,
   /// and a positive clearance also decides that the state does not collide (segment_valid asks
-  /// the world four times per segment: collides and clearance at both ends).
+  /// the world five times per segment: collides at both ends, then both clearances and the far
+  /// end's collision once more).
   int valid_prefix(const State* x, int n) const {
     if (n < 0) check::fail("SpatialValidityChecker::valid_prefix", "n must be non-negative, got " + std::to_string(n));
     validate(x[0], "SpatialValidityChecker::valid_prefix", "x[0]");
