@@ -31,6 +31,8 @@ endif()
 # ---- the library: headers plus the compiled wrappers of src/ ---------------------------------
 configure_file(src/version.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/generated/version.cpp" @ONLY)
 add_library(kinoplan STATIC src/cvode.cpp src/trig.cpp src/collision/shapes.cpp src/collision/world2d.cpp src/io/scenario.cpp src/collision/robot2d.cpp src/collision/shapes3d.cpp src/collision/world3d.cpp
+  src/planners/plan_cars.cpp src/planners/plan_drives.cpp src/planners/plan_integrators.cpp src/planners/plan_bodies.cpp
+  src/planners/plan_arms.cpp
   "${CMAKE_CURRENT_BINARY_DIR}/generated/version.cpp")
 add_library(kinoplan::kinoplan ALIAS kinoplan)
 set_target_properties(kinoplan PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME kinoplan)

@@ -101,6 +101,9 @@ inline std::string planner_option_list() {
 }
 
 namespace detail {
+/// The point mass in the plane as io::visit_checker gives it (a fixed-size IntegratorChain).
+using PlanarPointMass = systems::IntegratorChain<2, 2>;
+
 [[noreturn]] inline void unknown_planner(std::string_view where, std::string_view planner) {
   std::string known;
   for (const std::string& n : planner_names()) known += (known.empty() ? "" : ", ") + n;
@@ -131,6 +134,44 @@ PlanResult<S> plan(std::string_view planner, const S& sys, const Checker& checke
   detail::unknown_planner("plan", planner);
 }
 
+/// The (system, checker) pairs of io::visit_checker: every system a scenario file can name, with the
+/// checker a scenario gives it (the point mass in the plane has its own fixed-size type). `plan` is
+/// compiled for these once, into the library (src/planners/plan_*.cpp), rather than in every
+/// program that plans a scenario: instantiating all ten planners for all of them costs about 90 s
+/// of compiling at -O3, and five minutes under the sanitizers.
+///   X(system type, checker type)
+/// in five groups, one per library source file, so that a build on several cores compiles them in
+/// parallel.
+#define KINOPLAN_PLAN_PAIRS_CARS(X) \
+  X(::kinoplan::systems::Unicycle, ::kinoplan::collision::PlanarValidityChecker<::kinoplan::systems::Unicycle>) \
+  X(::kinoplan::systems::SimpleCar, ::kinoplan::collision::PlanarValidityChecker<::kinoplan::systems::SimpleCar>)
+#define KINOPLAN_PLAN_PAIRS_DRIVES(X) \
+  X(::kinoplan::systems::DifferentialDrive, ::kinoplan::collision::PlanarValidityChecker<::kinoplan::systems::DifferentialDrive>) \
+  X(::kinoplan::systems::TrailerCar, ::kinoplan::collision::PlanarValidityChecker<::kinoplan::systems::TrailerCar>)
+#define KINOPLAN_PLAN_PAIRS_INTEGRATORS(X) \
+  X(::kinoplan::systems::IntegratorChain<>, ::kinoplan::collision::PlanarValidityChecker<::kinoplan::systems::IntegratorChain<>>) \
+  X(::kinoplan::planners::detail::PlanarPointMass, ::kinoplan::collision::PlanarValidityChecker<::kinoplan::planners::detail::PlanarPointMass>)
+#define KINOPLAN_PLAN_PAIRS_BODIES(X) \
+  X(::kinoplan::systems::RigidBody3D, ::kinoplan::collision::SpatialValidityChecker<::kinoplan::systems::RigidBody3D>) \
+  X(::kinoplan::systems::SecondOrderCar, ::kinoplan::collision::PlanarValidityChecker<::kinoplan::systems::SecondOrderCar>)
+#define KINOPLAN_PLAN_PAIRS_ARMS(X) \
+  X(::kinoplan::systems::TwoLinkArm, ::kinoplan::collision::PlanarValidityChecker<::kinoplan::systems::TwoLinkArm>) \
+  X(::kinoplan::systems::PlanarArm, ::kinoplan::collision::PlanarValidityChecker<::kinoplan::systems::PlanarArm>)
+#define KINOPLAN_SCENARIO_PLANNING_PAIRS(X) \
+  KINOPLAN_PLAN_PAIRS_CARS(X) \
+  KINOPLAN_PLAN_PAIRS_DRIVES(X) \
+  KINOPLAN_PLAN_PAIRS_INTEGRATORS(X) \
+  KINOPLAN_PLAN_PAIRS_BODIES(X) \
+  KINOPLAN_PLAN_PAIRS_ARMS(X)
+
+/// `plan` for one (system, checker) pair: an explicit instantiation declaration (with `extern`) or
+/// definition (without).
+#define KINOPLAN_PLAN_INSTANTIATION(S, C)                                                                 \
+  template ::kinoplan::planners::PlanResult<S> kinoplan::planners::plan<S, C>(                             \
+      std::string_view, const S&, const C&, const typename S::State&, const ::kinoplan::Goal&,            \
+      const ::kinoplan::collision::StateBounds&, const ::kinoplan::planners::PlannerOptions&);
+#define KINOPLAN_EXTERN_PLAN_INSTANTIATION(S, C) extern KINOPLAN_PLAN_INSTANTIATION(S, C)
+
 /// Plans the problem of a scenario (its system, checker, start, goal and bounds as sample bounds)
 /// with `planner` and calls f(sys, checker, result) with the concrete system, its checker and the
 /// PlanResult<S>; returns what f returns. The checker refers to the scenario's world.
@@ -149,3 +190,6 @@ decltype(auto) plan_scenario(const io::Scenario& scenario, std::string_view plan
 }
 
 }  // namespace kinoplan::planners
+
+// Compiled once, in the library (src/planners/plan_*.cpp).
+KINOPLAN_SCENARIO_PLANNING_PAIRS(KINOPLAN_EXTERN_PLAN_INSTANTIATION)

@@ -117,15 +117,16 @@ public:
 
   Configuration configuration(const State& x) const { return x; }
 
-  /// x1, ..., xn and u1, ..., um as in Example 13.5.
+  /// x1, ..., xn and u1, ..., um as in Example 13.5. (Appended rather than "x" + to_string(i):
+  /// GCC 12 reports a false -Wrestrict for the latter when inlined at -O3, GCC PR 105329.)
   std::vector<std::string> state_names() const {
     std::vector<std::string> names;
-    for (int i = 1; i <= state_dim(); ++i) names.push_back("x" + std::to_string(i));
+    for (int i = 1; i <= state_dim(); ++i) names.push_back(std::string("x").append(std::to_string(i)));
     return names;
   }
   std::vector<std::string> action_names() const {
     std::vector<std::string> names;
-    for (int i = 1; i <= action_dim(); ++i) names.push_back("u" + std::to_string(i));
+    for (int i = 1; i <= action_dim(); ++i) names.push_back(std::string("u").append(std::to_string(i)));
     return names;
   }
 

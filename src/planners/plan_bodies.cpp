@@ -1,0 +1,5 @@
+// planners::plan for the scenario systems of KINOPLAN_PLAN_PAIRS_BODIES (see planners/plan.hpp):
+// compiled here once instead of in every program that plans a scenario.
+#include "kinoplan/planners/plan.hpp"
+
+KINOPLAN_PLAN_PAIRS_BODIES(KINOPLAN_PLAN_INSTANTIATION)
