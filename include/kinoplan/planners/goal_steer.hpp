@@ -69,7 +69,6 @@ public:
   }
 
   bool enabled() const { return steering_ != nullptr; }
-  void disable() { steering_.reset(); }
 
   /// The maneuver from `from` to `to` (maneuver(); empty when they coincide to rounding); true when
   /// it is violation-free. Counts its substeps and checks in `stats`.
@@ -125,23 +124,24 @@ private:
   std::vector<State> states_;
 };
 
-/// The exact maneuver from tree states to the centre of X_G (see the file comment), when the
-/// system has a steering function and options.goal_steer > 0; otherwise enabled() is false.
+/// The exact maneuver from tree states to the centre of X_G (see the file comment), shot with a
+/// SteeringShot the planner owns (birdt also closes its connections' gaps with it), when the
+/// shot is enabled and options.goal_steer > 0; otherwise enabled() is false.
 template <System S, class Checker>
 class GoalSteer {
 public:
   using State = typename S::State;
 
-  GoalSteer(const S& sys, const Checker& checker, const Goal& goal, const PlannerOptions& options, const char* where)
-      : sys_(sys), checker_(checker), goal_(goal), probability_(options.goal_steer), step_(options.step),
-        shot_(sys, checker, options.step, options.goal_steer > 0.0, where) {
-    if (!shot_.enabled()) return;
+  GoalSteer(SteeringShot<S, Checker>& shot, const S& sys, const Checker& checker, const Goal& goal,
+            const PlannerOptions& options)
+      : sys_(sys), checker_(checker), goal_(goal), probability_(options.goal_steer), step_(options.step), shot_(shot) {
+    if (!shot_.enabled() || !(probability_ > 0.0)) return;
     target_ = goal.center();
     sys.topology().normalize(target_);
-    if (!checker.is_valid(target_)) shot_.disable();  // no shot can end there
+    enabled_ = checker.is_valid(target_);  // otherwise no shot can end there
   }
 
-  bool enabled() const { return shot_.enabled(); }
+  bool enabled() const { return enabled_; }
 
   /// With probability goal_steer (a draw from `random` only when enabled), tries the maneuver
   /// from x, a new vertex, to the centre of X_G; true when it is violation-free. Counts the shot,
@@ -169,7 +169,8 @@ private:
   const Goal& goal_;
   double probability_ = 0.0;
   double step_ = 0.05;
-  SteeringShot<S, Checker> shot_;
+  SteeringShot<S, Checker>& shot_;
+  bool enabled_ = false;
   State target_{};
 };
 

@@ -146,6 +146,20 @@ State sample_goal(const Goal& goal, Sampler& sampler) {
   return x;
 }
 
+/// alpha(i) of Figure 14.19, line 2, with the goal bias: with probability goal_bias a state
+/// drawn inside X_G (sample_goal), otherwise the next state of the dense sequence of `sampler`.
+template <class State>
+struct GoalBiasedSample {
+  State alpha;
+  bool in_goal = false;  ///< drawn inside X_G
+};
+
+template <class State, class Sampler>
+GoalBiasedSample<State> goal_biased_sample(const Goal& goal, double goal_bias, Sampler& sampler) {
+  const bool in_goal = goal_bias > 0.0 && sampler.uniform() < goal_bias;
+  return {in_goal ? sample_goal<State>(goal, sampler) : sampler.sample(), in_goal};
+}
+
 /// A discrete-time model of the RDT: the fixed candidate controls, the primitive length in steps
 /// of h, and how many untried candidates are applied per extension.
 template <class Action>
@@ -243,7 +257,8 @@ public:
         sampler_(sample_topology(sys.topology(), sample_bounds, where), options.seed),
         grower_(make_extender(sys, checker, x0, options_, sampler_, stats_, rdt_metric(sys, options_, false), refine,
                               where)),
-        shot_(sys, checker, goal, options_, where) {
+        steering_(sys, checker, options_.step, options_.goal_steer > 0.0, where),
+        shot_(steering_, sys, checker, goal, options_) {
     best_distance_ = goal_.distance(grower_.tree().point(0));
   }
 
@@ -258,9 +273,7 @@ public:
       if (!why.empty()) break;
       if (refine_) next_model();
       ++stats_.iterations;
-      // alpha(i): goal-biased dense random sequence.
-      const bool goal_sample = options_.goal_bias > 0.0 && sampler_.uniform() < options_.goal_bias;
-      const State alpha = goal_sample ? sample_goal<State>(goal_, sampler_) : sampler_.sample();
+      const auto [alpha, goal_sample] = goal_biased_sample<State>(goal_, options_.goal_bias, sampler_);
       const nn::Neighbor near = grower_.nearest(alpha);  // Figure 14.19, line 3
       if (near.id < 0) {
         if (refine_ && grower_.model_count() > 1) continue;  // other models may have primitives left
@@ -348,6 +361,7 @@ private:
   RunClock<S> clock_;
   RandomSampler<State> sampler_;
   TreeExtender<S, Checker> grower_;
+  SteeringShot<S, Checker> steering_;  // built only when goal_steer > 0
   GoalSteer<S, Checker> shot_;
   int best_point_ = 0;
   double best_distance_ = std::numeric_limits<double>::infinity();
@@ -384,7 +398,7 @@ public:
                                where)),
         backward_(make_extender(reversed_, checker, goal_root(), options_, sampler_, stats_, rdt_metric(sys, options_, true),
                                 false, where)),
-        shot_(sys, checker, goal, options_, where), bridge_(sys, checker, options_.step, true, where) {
+        bridge_(sys, checker, options_.step, true, where), shot_(bridge_, sys, checker, goal, options_) {
     best_distance_ = goal_.distance(forward_.tree().point(0));
   }
 
@@ -399,8 +413,7 @@ public:
       why = clock_.stop_reason(stats_, nodes, best_distance_);
       if (!why.empty()) break;
       ++stats_.iterations;
-      const bool goal_sample = options_.goal_bias > 0.0 && sampler_.uniform() < options_.goal_bias;
-      const State alpha = goal_sample ? sample_goal<State>(goal_, sampler_) : sampler_.sample();
+      const auto [alpha, goal_sample] = goal_biased_sample<State>(goal_, options_.goal_bias, sampler_);
       // Balanced (Figure 5.24): the smaller tree explores, the other follows its new state.
       const bool forward_explores = forward_.tree().vertex_count() <= backward_.tree().vertex_count();
       State target = alpha;
@@ -556,8 +569,8 @@ private:
   RandomSampler<State> sampler_;
   TreeExtender<S, Checker> forward_;
   TreeExtender<ReversedSystem<S>, Checker> backward_;
-  GoalSteer<S, Checker> shot_;
   SteeringShot<S, Checker> bridge_;  // closes the gap of a connection exactly, when S can steer
+  GoalSteer<S, Checker> shot_;       // shoots with bridge_
   int best_point_ = 0;
   double best_distance_ = std::numeric_limits<double>::infinity();
 };

@@ -129,9 +129,7 @@ public:
       progress_.report(now, stats_.iterations, static_cast<std::uint64_t>(alive_), best_cost(),
                        result.exact ? 0.0 : best_distance_);
       ++stats_.iterations;
-      const State alpha = options_.goal_bias > 0.0 && sampler_.uniform() < options_.goal_bias
-                              ? sample_goal<State>(goal_, sampler_)
-                              : sampler_.sample();
+      const State alpha = goal_biased_sample<State>(goal_, options_.goal_bias, sampler_).alpha;
       const int selected = best_near(alpha);
       if (selected < 0) {  // cannot happen (x_I stays active: no node costs less), kept for safety
         why = "no extensible point left";

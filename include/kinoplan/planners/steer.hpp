@@ -106,8 +106,7 @@ protected:
 
   /// alpha(i): uniform in the sample bounds, with probability goal_bias uniform in X_G.
   State alpha() {
-    return options_.goal_bias > 0.0 && sampler_.uniform() < options_.goal_bias ? sample_goal<State>(goal_, sampler_)
-                                                                                 : sampler_.sample();
+    return goal_biased_sample<State>(goal_, options_.goal_bias, sampler_).alpha;
   }
 
   /// Result of checking an edge.
