@@ -122,33 +122,79 @@ bool disc_meets_polygon(const V2& p, double r, const PlanarPiece& poly) {
   return false;
 }
 
-/// Separating axis theorem in the plane: two convex polygons are disjoint iff some edge normal of
-/// one of them separates them strictly. Robot polygon `a` in its own frame, placed by `at`; `b` in
-/// the world. Instead of placing a's vertices, b's normals are turned into a's frame (n . (R v + t)
-/// = (R^T n) . v + n . t) and a's normals into the world.
+/// The gaps of the separating axis theorem in the plane. Robot polygon `a` in its own frame, placed
+/// by `at`; `b` in the world. Along b's outward edge normal n_j, a lies at or beyond
+/// min_v n_j . (R v + t) and b at or below h_j: the gap is their difference; along a's normal n_i
+/// (n_i turned into the world), likewise with the roles swapped. Instead of placing a's vertices,
+/// b's normals are turned into a's frame (n . (R v + t) = (R^T n) . v + n . t) and a's normals
+/// into the world.
+double gap_along_b_normal(const PlanarPiece& a, const Placement& at, const PlanarPiece& b, std::size_t j) {
+  const V2 n_local = at.rotate_back(b.normals[j]);
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const V2& v : a.vertices) lowest = std::min(lowest, n_local.dot(v));
+  return lowest + b.normals[j].dot(at.t) - b.offsets[j];
+}
+double gap_along_a_normal(const PlanarPiece& a, const Placement& at, const PlanarPiece& b, std::size_t i) {
+  const V2 n_world = at.rotate(a.normals[i]);
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const V2& w : b.vertices) lowest = std::min(lowest, n_world.dot(w));
+  return lowest - a.offsets[i] - n_world.dot(at.t);
+}
+
+/// Two convex polygons are disjoint iff some edge normal of one of them separates them strictly.
 bool polygons_meet(const PlanarPiece& a, const Placement& at, const PlanarPiece& b) {
-  for (std::size_t j = 0; j < b.normals.size(); ++j) {
-    const V2 n_local = at.rotate_back(b.normals[j]);
-    double lowest = std::numeric_limits<double>::infinity();
-    for (const V2& v : a.vertices) lowest = std::min(lowest, n_local.dot(v));
-    if (lowest + b.normals[j].dot(at.t) > b.offsets[j]) return false;
-  }
-  for (std::size_t i = 0; i < a.normals.size(); ++i) {
-    const V2 n_world = at.rotate(a.normals[i]);
-    double lowest = std::numeric_limits<double>::infinity();
-    for (const V2& w : b.vertices) lowest = std::min(lowest, n_world.dot(w));
-    if (lowest > a.offsets[i] + n_world.dot(at.t)) return false;
-  }
+  for (std::size_t j = 0; j < b.normals.size(); ++j)
+    if (gap_along_b_normal(a, at, b, j) > 0.0) return false;
+  for (std::size_t i = 0; i < a.normals.size(); ++i)
+    if (gap_along_a_normal(a, at, b, i) > 0.0) return false;
   return true;
 }
 
-/// Distance of two disjoint convex polygons: the nearest pair always includes a vertex of one of
-/// them (two non-crossing segments are nearest at an endpoint), so it is the least vertex-edge
-/// distance both ways. Computed in a's frame.
+/// Distance of two convex polygons, 0 when they meet. Fast path: the largest separating-axis gap
+/// g over the edge normals of both polygons is a lower bound on the distance (a projection onto
+/// a unit vector does not increase distances), and it is realised when the foot of the vertex
+/// attaining it, dropped onto that edge's line, lies on the edge: that vertex and that foot are
+/// g apart (a vertex against a face, e.g. a car beside a wall). Otherwise (the nearest features
+/// are two vertices) the least vertex-edge distance both ways: the nearest pair always includes
+/// a vertex of one of them (two non-crossing segments are nearest at an endpoint). Computed in
+/// a's frame.
 double polygons_distance(const PlanarPiece& a, const Placement& at, const PlanarPiece& b) {
-  if (polygons_meet(a, at, b)) return 0.0;
-  double d2 = std::numeric_limits<double>::infinity();
   const std::size_t na = a.vertices.size(), nb = b.vertices.size();
+  double gap = -std::numeric_limits<double>::infinity();
+  std::size_t axis = 0;
+  bool axis_of_b = true;
+  for (std::size_t j = 0; j < nb; ++j) {
+    const double g = gap_along_b_normal(a, at, b, j);
+    if (g > gap) gap = g, axis = j, axis_of_b = true;
+  }
+  for (std::size_t i = 0; i < na; ++i) {
+    const double g = gap_along_a_normal(a, at, b, i);
+    if (g > gap) gap = g, axis = i, axis_of_b = false;
+  }
+  if (gap <= 0.0) return 0.0;  // no separating axis: they meet
+  // The vertex attaining the gap and the edge (axis -> axis + 1) of the other polygon, in a's frame.
+  V2 vertex, from, to;
+  if (axis_of_b) {
+    const V2 n_local = at.rotate_back(b.normals[axis]);
+    std::size_t lowest = 0;
+    for (std::size_t i = 1; i < na; ++i)
+      if (n_local.dot(a.vertices[i]) < n_local.dot(a.vertices[lowest])) lowest = i;
+    vertex = a.vertices[lowest];
+    from = at.invert(b.vertices[axis]);
+    to = at.invert(b.vertices[(axis + 1) % nb]);
+  } else {
+    const V2 n_world = at.rotate(a.normals[axis]);
+    std::size_t lowest = 0;
+    for (std::size_t j = 1; j < nb; ++j)
+      if (n_world.dot(b.vertices[j]) < n_world.dot(b.vertices[lowest])) lowest = j;
+    vertex = at.invert(b.vertices[lowest]);
+    from = a.vertices[axis];
+    to = a.vertices[(axis + 1) % na];
+  }
+  const V2 edge = to - from;
+  const double along = (vertex - from).dot(edge);
+  if (along >= 0.0 && along <= edge.squaredNorm()) return gap;
+  double d2 = std::numeric_limits<double>::infinity();
   V2 previous = at.invert(b.vertices[nb - 1]);
   for (std::size_t j = 0; j < nb; ++j) {
     const V2 w = at.invert(b.vertices[j]);  // b's edge (j-1 -> j) in a's frame
@@ -297,7 +343,6 @@ struct World2D::Impl {
     bound = std::min(bound, q.nearest);  // the tree skips every leaf whose AABB is farther
     return q.nearest <= 0.0;
   }
-
   /// Up to this many pieces, collision queries scan the bounding boxes of all pieces instead of
   /// descending FCL's tree: 64 box tests without branches cost less than the tree's pointer
   /// chasing and per-node child selection (measured with `kinoplan-bench collision`, 226 pieces:

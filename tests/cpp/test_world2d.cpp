@@ -590,3 +590,32 @@ TEST_CASE("A world too large for the flat scan gives the flat scan's answers", "
   CHECK(hits > 30);
   CHECK(hits < 270);
 }
+
+TEST_CASE("Polygon distances by a separating axis and by vertex-edge pairs", "[world]") {
+  // World2D takes the largest separating-axis gap when the vertex attaining it projects onto the
+  // edge of that axis, and otherwise the vertex-edge minimum: both paths against hand-computed
+  // distances. A 4.4 x 1.8 car beside a wall (the top face of a 33.6 x 1 box at y = 0):
+  World2D wall;
+  wall.add_box(V2(16.8, -0.5), V2(33.6, 1.0), 0.0);
+  const Footprint car = Footprint::box(V2(4.4, 1.8));
+  CHECK(wall.clearance(car, Eigen::Vector3d(10, 0.9 + 0.3, 0)) == near(0.3, exact_tol));  // face to face
+  const double turn = 0.3;  // a corner on the face: the lowest corner (-2.2, -0.9) turned, at y = 2
+  CHECK(wall.clearance(car, Eigen::Vector3d(10, 2.0, turn)) ==
+        near(2.0 + std::sin(turn) * -2.2 + std::cos(turn) * -0.9, exact_tol));
+  // The car's corner against the wall's corner (the wall ends at x = 33.6, top at y = 0): the
+  // wall's face normal gives a gap of 0.5 but the foot misses the face; the distance is |(1, 0.5)|.
+  CHECK(wall.clearance(car, Eigen::Vector3d(33.6 + 1 + 2.2, 0.5 + 0.9, 0)) == near(std::sqrt(1.25), exact_tol));
+  // Corner to corner of 2 x 2 squares centred at (0, 0) and (3, 4): axis gaps 1 and 2, distance
+  // sqrt 5; the robot turned by pi / 4 under the square, corner (2, 1 + sqrt 2) to corner (2, 3).
+  World2D square;
+  square.add_box(V2(3, 4), V2(2, 2), 0.0);
+  const Footprint unit = Footprint::box(V2(2, 2));
+  CHECK(square.clearance(unit, Eigen::Vector3d::Zero()) == near(std::sqrt(5.0), exact_tol));
+  CHECK(square.clearance(unit, Eigen::Vector3d(2, 1, pi / 4)) == near(2 - std::sqrt(2.0), exact_tol));
+  // The obstacle's corner against the robot's face (the robot's normal is the axis): a square
+  // turned by pi / 4 whose lowest corner is 0.5 above the top face y = 1.
+  World2D diamond;
+  diamond.add_box(V2(0, 1.5 + std::sqrt(2.0)), V2(2, 2), pi / 4);
+  CHECK(diamond.clearance(unit, Eigen::Vector3d::Zero()) == near(0.5, exact_tol));
+  CHECK(diamond.clearance(unit, Eigen::Vector3d(0.3, 0, 0)) == near(0.5, exact_tol));
+}
