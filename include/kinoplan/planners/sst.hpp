@@ -22,10 +22,11 @@
 ///   is removed from its answers by KdTree::deactivate.
 /// - MONTE_CARLO_PROP: u uniform in U (random_control, rdt.hpp: U_d when U is finite), held for a
 ///   uniformly random number of integration steps in 1 .. Delta t / h (primitive_duration /
-///   step), RK4 with the fixed step h. Every step's motion is checked with
-///   checker.segment_valid; a motion with a violation anywhere is discarded (the paper keeps only
-///   collision-free propagations; nothing is clipped). The motion is cut at the first state in
-///   X_G (the goal is checked on every step).
+///   step), RK4 with the fixed step h. The motion is cut at the first state in X_G (the goal is
+///   checked on every step); every step's motion up to there is checked (the checker's
+///   valid_prefix, equal to segment_valid step by step), after the cheaper branch-and-bound and
+///   LOCALLY_BEST tests; a motion with a violation anywhere is discarded (the paper keeps only
+///   collision-free propagations; nothing is clipped).
 /// - Witnesses S with pruning radius delta_s (pruning_radius): x_new is locally the best when its
 ///   nearest witness is farther than delta_s (x_new becomes a new witness) or the witness's
 ///   representative costs more than x_new. The representative it replaces becomes inactive
@@ -74,6 +75,7 @@
 #include "kinoplan/core/topology.hpp"
 #include "kinoplan/nn/kdtree.hpp"
 #include "kinoplan/planners/common.hpp"
+#include "kinoplan/planners/extend.hpp"
 #include "kinoplan/planners/rdt.hpp"
 #include "kinoplan/planners/verify.hpp"
 #include "kinoplan/sim/integrators.hpp"
@@ -217,29 +219,35 @@ private:
     integrator.integrate(sys_, x0, u, steps * options_.step, steps,
                          [this](int k, const State& xk) { path_[static_cast<std::size_t>(k)] = xk; });
     stats_.propagations += static_cast<std::uint64_t>(steps);
-    int kept = 0;
-    for (int k = 1; k <= steps; ++k) {
-      ++stats_.collision_checks;
-      if (!checker_.segment_valid(path_[static_cast<std::size_t>(k - 1)], path_[static_cast<std::size_t>(k)]))
-        return -1;  // the whole propagation must be violation-free
-      kept = k;
+    // The motion is cut at its first state in X_G. The cheap rejections (branch and bound, then
+    // LOCALLY_BEST) come before the collision check: they do not depend on it, so the tree is the
+    // same as when checking first, with fewer checks.
+    int kept = steps;
+    for (int k = 1; k <= steps; ++k)
       if (goal_.contains(path_[static_cast<std::size_t>(k)])) {
+        kept = k;
         reached_goal_ = true;
         break;
       }
-    }
     const State& x_new = path_[static_cast<std::size_t>(kept)];
     const std::int64_t cost = nodes_[static_cast<std::size_t>(from)].cost + kept;
     if (cost >= best_steps_) return -1;  // branch and bound
     // LOCALLY_BEST (Is_Node_Locally_the_Best_SST).
     const nn::Neighbor witness = witness_kd_.nearest(x_new);
+    const bool new_witness = witness.distance > options_.pruning_radius;
+    if (!new_witness) {
+      const int peer = witness_rep_[static_cast<std::size_t>(witness.id)];
+      if (peer >= 0 && !(cost < nodes_[static_cast<std::size_t>(peer)].cost)) return -1;
+    }
+    // The whole motion must be violation-free (the checker's valid_prefix: one clearance per
+    // state, shared by the two segments meeting there).
+    const int valid = detail::valid_prefix(checker_, path_.data(), kept);
+    stats_.collision_checks += static_cast<std::uint64_t>(std::min(std::max(valid, 0) + 1, kept));
+    if (valid < kept) return -1;
     int region = witness.id;
-    if (witness.distance > options_.pruning_radius) {
+    if (new_witness) {
       region = witness_kd_.add(x_new);
       witness_rep_.push_back(-1);
-    } else {
-      const int peer = witness_rep_[static_cast<std::size_t>(region)];
-      if (peer >= 0 && !(cost < nodes_[static_cast<std::size_t>(peer)].cost)) return -1;
     }
     Node node;
     node.state = x_new;
