@@ -206,12 +206,10 @@ struct RunRecord {
   std::size_t segments = 0;
   // --anytime, anytime planners only: every improvement (seconds since the planner call, cost =
   // plan duration), times non-decreasing, costs decreasing. Ours: PlanResult::solutions (verified
-  // by the planner; the final plan re-checked here); OMPL SST: its intermediate-solution callback.
+  // by the planner; the final plan re-checked here); OMPL SST: its intermediate-solution callback
+  // and its best cost polled once per iteration (ObservedSST), within the same run.
   bool anytime = false;
   std::vector<std::pair<double, double>> solutions;
-  // The fallback for OMPL (no intermediate-solution callback): (time limit, final cost) of each
-  // run with an increasing limit, independent runs; `solutions` is then their running minimum.
-  std::vector<std::pair<double, double>> limit_runs;
 };
 
 struct Recheck {
@@ -379,9 +377,20 @@ ob::PlannerPtr ompl_planner_with_bias(const oc::SpaceInformationPtr& si, double 
   return p;
 }
 
+// OMPL's SST with its best cost readable from outside. OMPL 1.5's SST calls no
+// intermediate-solution callback; it keeps the cost of its best exact solution in the protected
+// prevSolutionCost_ (infinite until then), and SST::solve evaluates its termination condition at
+// the top of every iteration, so a condition that reads this cost sees every improvement within
+// one iteration of it: the run's own cost over time.
+class ObservedSST : public oc::SST {
+public:
+  using oc::SST::SST;
+  double best_cost() const { return prevSolutionCost_.value(); }
+};
+
 ob::PlannerPtr make_ompl_planner(const std::string& name, const oc::SpaceInformationPtr& si, double goal_bias) {
   if (name == "RRT") return ompl_planner_with_bias<oc::RRT>(si, goal_bias);
-  if (name == "SST") return ompl_planner_with_bias<oc::SST>(si, goal_bias);
+  if (name == "SST") return ompl_planner_with_bias<ObservedSST>(si, goal_bias);
   if (name == "KPIECE1") return ompl_planner_with_bias<oc::KPIECE1>(si, goal_bias);
   if (name == "EST") return ompl_planner_with_bias<oc::EST>(si, goal_bias);
   if (name == "PDST") return ompl_planner_with_bias<oc::PDST>(si, goal_bias);
@@ -449,16 +458,28 @@ RunRecord run_ompl(const io::Scenario& scenario, const ScenarioSetup& setup, con
   ob::PlannerPtr planner = make_ompl_planner(name, si, setup.goal_bias);
   planner->setProblemDefinition(pdef);
   const auto start = Clock::now();
+  // An improvement, from the callback or from polling SST's best cost (whichever sees it first).
+  const auto record = [&r, start](double cost) {
+    if (r.solutions.empty() || cost < r.solutions.back().second)
+      r.solutions.emplace_back(std::chrono::duration<double>(Clock::now() - start).count(), cost);
+  };
   if (r.anytime)
     pdef->setIntermediateSolutionCallback(
-        [&r, start](const ob::Planner*, const std::vector<const ob::State*>&, const ob::Cost cost) {
-          r.solutions.emplace_back(std::chrono::duration<double>(Clock::now() - start).count(), cost.value());
+        [&record](const ob::Planner*, const std::vector<const ob::State*>&, const ob::Cost cost) {
+          record(cost.value());
         });
   planner->setup();
+  const auto* observed = dynamic_cast<const ObservedSST*>(planner.get());
   const ob::PlannerTerminationCondition ptc =
-      r.anytime ? ob::timedPlannerTerminationCondition(time_limit)
-                : ob::plannerOrTerminationCondition(ob::timedPlannerTerminationCondition(time_limit),
-                                                    ob::exactSolnPlannerTerminationCondition(pdef));
+      !r.anytime ? ob::plannerOrTerminationCondition(ob::timedPlannerTerminationCondition(time_limit),
+                                                     ob::exactSolnPlannerTerminationCondition(pdef))
+      : observed != nullptr
+          ? ob::plannerOrTerminationCondition(ob::timedPlannerTerminationCondition(time_limit),
+                                              ob::PlannerTerminationCondition([observed, &record] {
+                                                if (std::isfinite(observed->best_cost())) record(observed->best_cost());
+                                                return false;
+                                              }))
+          : ob::timedPlannerTerminationCondition(time_limit);
   const ob::PlannerStatus status = planner->solve(ptc);
   r.time = std::chrono::duration<double>(Clock::now() - start).count();
   r.message = status.asString();
@@ -496,31 +517,6 @@ RunRecord run_ompl(const io::Scenario& scenario, const ScenarioSetup& setup, con
       r.message += " (last intermediate solution cost differs from the returned plan's duration)";
   }
   return r;
-}
-
-// The fallback when OMPL's planner never calls the intermediate-solution callback: its cost over
-// time sampled by runs with increasing time limits T/8, T/4, T/2, T, each contributing
-// (its limit, its final cost) when it succeeds; the run at T is the record returned.
-template <class S, class Checker>
-RunRecord run_ompl_increasing_limits(const io::Scenario& scenario, const ScenarioSetup& setup, const S& sys,
-                                     const Checker& checker, const std::string& name, double time_limit,
-                                     std::uint64_t seed) {
-  // The running minimum over independent runs is optimistic for OMPL (the best of up to four
-  // runs by time t), never pessimistic.
-  std::vector<std::pair<double, double>> sampled, raw;
-  RunRecord last;
-  for (const double fraction : {0.125, 0.25, 0.5, 1.0}) {
-    last = run_ompl(scenario, setup, sys, checker, name, fraction * time_limit, seed);
-    raw.emplace_back(fraction * time_limit, last.success ? last.cost : nan);
-    if (last.success && (sampled.empty() || last.cost < sampled.back().second))
-      sampled.emplace_back(fraction * time_limit, last.cost);
-  }
-  last.solutions = sampled;
-  last.limit_runs = raw;
-  // The first-solution time known from these runs: the shortest limit at which one succeeded.
-  if (last.success) last.first_solution_time = sampled.empty() ? last.time : sampled.front().first;
-  last.message += " (cost over time from runs with limits T/8, T/4, T/2, T)";
-  return last;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -831,7 +827,9 @@ struct AnytimeSummary {
   double ompl_median_time_to_reach = nan;
   std::vector<AnytimePlanner> planners;
 };
-std::string ompl_cost_source = "intermediate solution callback";  // or the fallback's description
+// How OMPL's cost over time is known: within each run (see ObservedSST).
+const std::string ompl_cost_source =
+    "within each run: the intermediate-solution callback, and SST's best cost read once per iteration";
 
 // The median of values that may be +infinity (a run that never reaches C): +infinity when the
 // middle falls on one.
@@ -991,13 +989,6 @@ void write_json(const std::filesystem::path& path, const std::vector<ScenarioInf
       for (std::size_t k = 0; k < r.solutions.size(); ++k)
         out << (k ? ", " : "") << "[" << json_number(r.solutions[k].first) << ", " << json_number(r.solutions[k].second)
             << "]";
-      out << "]";
-    }
-    if (!r.limit_runs.empty()) {
-      out << ", \"limit_runs\": [";
-      for (std::size_t k = 0; k < r.limit_runs.size(); ++k)
-        out << (k ? ", " : "") << "[" << json_number(r.limit_runs[k].first) << ", "
-            << json_number(r.limit_runs[k].second) << "]";
       out << "]";
     }
     out << "}" << (i + 1 < runs.size() ? "," : "") << "\n";
@@ -1258,24 +1249,7 @@ int run_plan_command(int argc, char** argv) {
           RunRecord r;
           if (planner.rfind("ompl:", 0) == 0) {
             try {
-              const bool fallback = ompl_cost_source != "intermediate solution callback";
-              if (fallback && planner == "ompl:SST" && anytime_mode) {
-                r = run_ompl_increasing_limits(scenario, setup, sys, checker, planner.substr(5), info.time_limit,
-                                               run_seed);
-              } else {
-                r = run_ompl(scenario, setup, sys, checker, planner.substr(5), info.time_limit, run_seed);
-                // Checked at run time: a solved run without a single callback means this OMPL's SST
-                // does not report intermediate solutions; this run and the rest sample its cost
-                // over time with increasing time limits instead.
-                if (r.anytime && r.success && r.solutions.empty()) {
-                  ompl_cost_source = "runs with increasing time limits T/8, T/4, T/2, T (this OMPL's SST did not "
-                                     "call the intermediate-solution callback)";
-                  std::cerr << "\nkinoplan-bench plan: OMPL SST did not call the intermediate-solution callback; "
-                               "falling back to runs with increasing time limits\n";
-                  r = run_ompl_increasing_limits(scenario, setup, sys, checker, planner.substr(5), info.time_limit,
-                                                 run_seed);
-                }
-              }
+              r = run_ompl(scenario, setup, sys, checker, planner.substr(5), info.time_limit, run_seed);
             } catch (const std::exception& e) {  // OMPL refusing the problem (e.g. no projection)
               r = RunRecord{};
               r.applicable = false;

@@ -249,16 +249,11 @@ def test_plan_anytime_records_cost_over_time_and_compares_with_ompl_sst(tmp_path
         assert all(0 <= t <= run["time"] + 1e-6 for t in times), run
         if run["success"]:
             assert solutions, run
-            if run["planner"] == "sst":
-                # The last improvement is the plan returned, re-checked independently.
-                assert abs(costs[-1] - run["cost"]) <= 1e-9 * run["cost"]
-                assert run["first_solution_time"] == times[0]
-            else:
-                assert costs[-1] <= run["cost"] + 1e-9
-        if "limit_runs" in run:  # OMPL without intermediate-solution callback: runs with T/8 .. T
-            assert run["planner"] == "ompl:SST"
-            assert [t for t, _ in run["limit_runs"]] == [0.125, 0.25, 0.5, 1.0]
-            assert "increasing time limits" in data["anytime"]["ompl_cost_source"]
+            # The last improvement is the plan returned (ours: re-checked independently; OMPL's
+            # SST: its best cost read within the run, the duration of the path it returns).
+            assert abs(costs[-1] - run["cost"]) <= 1e-9 * run["cost"], run
+            assert run["first_solution_time"] == times[0]
+    assert data["anytime"]["ompl_cost_source"].startswith("within each run")
     (summary,) = data["anytime"]["scenarios"]
     assert summary["scenario"] == "point_mass_polygons"
     ompl_costs = [r["cost"] for r in runs if r["planner"] == "ompl:SST" and r["success"]]
