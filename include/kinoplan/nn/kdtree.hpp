@@ -84,8 +84,12 @@ public:
   /// rounding near cos = 1 can make it smaller than the true angle by up to
   /// 2 acos(1 - 4 eps) ~ 6e-8.
   static constexpr double quaternion_slack = 2e-7;
-  /// Scapegoat balance: a child may hold at most this fraction of its parent's points.
-  static constexpr double alpha = 0.75;
+  /// Scapegoat balance: a child may hold at most this fraction of its parent's points. Rebuilds
+  /// at medians cost more than the slightly deeper trees a looser bound allows: with 0.85 instead
+  /// of 0.75 the RDT's trees (outward growth, every swath state inserted) took 4% less time over
+  /// parking, the bug trap, the Reeds-Shepp corridor and the spacecraft (20 runs each, same trees;
+  /// 0.95 gained 2% more but lets the depth grow further).
+  static constexpr double alpha = 0.85;
 
   /// An empty structure for states of `topology`; leaves hold up to `bucket_size` points.
   explicit KdTree(Topology topology, int bucket_size = 32)
