@@ -128,25 +128,38 @@ bool disc_meets_polygon(const V2& p, double r, const PlanarPiece& poly) {
 /// (n_i turned into the world), likewise with the roles swapped. Instead of placing a's vertices,
 /// b's normals are turned into a's frame (n . (R v + t) = (R^T n) . v + n . t) and a's normals
 /// into the world.
-double gap_along_b_normal(const PlanarPiece& a, const Placement& at, const PlanarPiece& b, std::size_t j) {
-  const V2 n_local = at.rotate_back(b.normals[j]);
-  double lowest = std::numeric_limits<double>::infinity();
-  for (const V2& v : a.vertices) lowest = std::min(lowest, n_local.dot(v));
-  return lowest + b.normals[j].dot(at.t) - b.offsets[j];
+/// A gap and the vertex attaining it (the lowest along the normal, of the other polygon).
+struct AxisGap {
+  double gap;
+  std::size_t vertex;
+};
+/// The lowest of `vertices` along `n` (the first on ties) and its projection.
+AxisGap lowest_along(const std::vector<V2>& vertices, const V2& n) {
+  AxisGap out{n.dot(vertices[0]), 0};
+  for (std::size_t k = 1; k < vertices.size(); ++k) {
+    const double p = n.dot(vertices[k]);
+    if (p < out.gap) out = {p, k};
+  }
+  return out;
 }
-double gap_along_a_normal(const PlanarPiece& a, const Placement& at, const PlanarPiece& b, std::size_t i) {
+AxisGap gap_along_b_normal(const PlanarPiece& a, const Placement& at, const PlanarPiece& b, std::size_t j) {
+  AxisGap g = lowest_along(a.vertices, at.rotate_back(b.normals[j]));  // a's vertex
+  g.gap += b.normals[j].dot(at.t) - b.offsets[j];
+  return g;
+}
+AxisGap gap_along_a_normal(const PlanarPiece& a, const Placement& at, const PlanarPiece& b, std::size_t i) {
   const V2 n_world = at.rotate(a.normals[i]);
-  double lowest = std::numeric_limits<double>::infinity();
-  for (const V2& w : b.vertices) lowest = std::min(lowest, n_world.dot(w));
-  return lowest - a.offsets[i] - n_world.dot(at.t);
+  AxisGap g = lowest_along(b.vertices, n_world);  // b's vertex
+  g.gap -= a.offsets[i] + n_world.dot(at.t);
+  return g;
 }
 
 /// Two convex polygons are disjoint iff some edge normal of one of them separates them strictly.
 bool polygons_meet(const PlanarPiece& a, const Placement& at, const PlanarPiece& b) {
   for (std::size_t j = 0; j < b.normals.size(); ++j)
-    if (gap_along_b_normal(a, at, b, j) > 0.0) return false;
+    if (gap_along_b_normal(a, at, b, j).gap > 0.0) return false;
   for (std::size_t i = 0; i < a.normals.size(); ++i)
-    if (gap_along_a_normal(a, at, b, i) > 0.0) return false;
+    if (gap_along_a_normal(a, at, b, i).gap > 0.0) return false;
   return true;
 }
 
@@ -160,40 +173,25 @@ bool polygons_meet(const PlanarPiece& a, const Placement& at, const PlanarPiece&
 /// a's frame.
 double polygons_distance(const PlanarPiece& a, const Placement& at, const PlanarPiece& b) {
   const std::size_t na = a.vertices.size(), nb = b.vertices.size();
-  double gap = -std::numeric_limits<double>::infinity();
+  AxisGap best{-std::numeric_limits<double>::infinity(), 0};
   std::size_t axis = 0;
   bool axis_of_b = true;
   for (std::size_t j = 0; j < nb; ++j) {
-    const double g = gap_along_b_normal(a, at, b, j);
-    if (g > gap) gap = g, axis = j, axis_of_b = true;
+    const AxisGap g = gap_along_b_normal(a, at, b, j);
+    if (g.gap > best.gap) best = g, axis = j, axis_of_b = true;
   }
   for (std::size_t i = 0; i < na; ++i) {
-    const double g = gap_along_a_normal(a, at, b, i);
-    if (g > gap) gap = g, axis = i, axis_of_b = false;
+    const AxisGap g = gap_along_a_normal(a, at, b, i);
+    if (g.gap > best.gap) best = g, axis = i, axis_of_b = false;
   }
-  if (gap <= 0.0) return 0.0;  // no separating axis: they meet
+  if (best.gap <= 0.0) return 0.0;  // no separating axis: they meet
   // The vertex attaining the gap and the edge (axis -> axis + 1) of the other polygon, in a's frame.
-  V2 vertex, from, to;
-  if (axis_of_b) {
-    const V2 n_local = at.rotate_back(b.normals[axis]);
-    std::size_t lowest = 0;
-    for (std::size_t i = 1; i < na; ++i)
-      if (n_local.dot(a.vertices[i]) < n_local.dot(a.vertices[lowest])) lowest = i;
-    vertex = a.vertices[lowest];
-    from = at.invert(b.vertices[axis]);
-    to = at.invert(b.vertices[(axis + 1) % nb]);
-  } else {
-    const V2 n_world = at.rotate(a.normals[axis]);
-    std::size_t lowest = 0;
-    for (std::size_t j = 1; j < nb; ++j)
-      if (n_world.dot(b.vertices[j]) < n_world.dot(b.vertices[lowest])) lowest = j;
-    vertex = at.invert(b.vertices[lowest]);
-    from = a.vertices[axis];
-    to = a.vertices[(axis + 1) % na];
-  }
+  const V2 vertex = axis_of_b ? a.vertices[best.vertex] : at.invert(b.vertices[best.vertex]);
+  const V2 from = axis_of_b ? at.invert(b.vertices[axis]) : a.vertices[axis];
+  const V2 to = axis_of_b ? at.invert(b.vertices[(axis + 1) % nb]) : a.vertices[(axis + 1) % na];
   const V2 edge = to - from;
   const double along = (vertex - from).dot(edge);
-  if (along >= 0.0 && along <= edge.squaredNorm()) return gap;
+  if (along >= 0.0 && along <= edge.squaredNorm()) return best.gap;
   double d2 = std::numeric_limits<double>::infinity();
   V2 previous = at.invert(b.vertices[nb - 1]);
   for (std::size_t j = 0; j < nb; ++j) {
@@ -343,6 +341,7 @@ struct World2D::Impl {
     bound = std::min(bound, q.nearest);  // the tree skips every leaf whose AABB is farther
     return q.nearest <= 0.0;
   }
+
   /// Up to this many pieces, collision queries scan the bounding boxes of all pieces instead of
   /// descending FCL's tree: 64 box tests without branches cost less than the tree's pointer
   /// chasing and per-node child selection (measured with `kinoplan-bench collision`, 226 pieces:
