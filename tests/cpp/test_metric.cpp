@@ -256,10 +256,13 @@ TEST_CASE("the indexed swath: the root and every stride-th state along each edge
   }
   REQUIRE_THROWS_WITH(Tree(topology, Eigen::Vector2d::Zero(), Eigen::Matrix<double, 1, 1>::Zero(), 0.1, 0),
                       Catch::Contains("swath_stride must be positive"));
-  // The automatic resolution: every step with U_d (the Dubins car) or when refining (rrt-rc), the
-  // primitive's length without (the point mass's continuous U), or as given.
+  // The automatic resolution: every step when refining (rrt-rc), half the primitive with U_d (the
+  // Dubins car), the primitive's length without (the point mass's continuous U), or as given.
   kp::planners::PlannerOptions options;
-  REQUIRE(kp::planners::detail::swath_stride(car(CarSpeeds::dubins), options, 10, false) == 1);
+  REQUIRE(kp::planners::detail::swath_stride(car(CarSpeeds::dubins), options, 10, false) == 5);
+  REQUIRE(kp::planners::detail::swath_stride(car(CarSpeeds::dubins), options, 7, false) == 3);
+  REQUIRE(kp::planners::detail::swath_stride(car(CarSpeeds::dubins), options, 1, false) == 1);
+  REQUIRE(kp::planners::detail::swath_stride(car(CarSpeeds::dubins), options, 10, true) == 1);
   REQUIRE(kp::planners::detail::swath_stride(kp::systems::IntegratorChain<2, 2>(), options, 10, false) == 10);
   REQUIRE(kp::planners::detail::swath_stride(kp::systems::IntegratorChain<2, 2>(), options, 10, true) == 1);
   options.swath_stride = 4;

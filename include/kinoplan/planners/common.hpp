@@ -111,13 +111,14 @@ struct PlannerOptions {
   bool clip_at_sample = true;
   /// Resolution of the RDT family's indexed swath (tree.hpp): along each edge the states at
   /// multiples of this many steps from its start are the candidates for NEAREST (>= 0). 0 =
-  /// automatic: every step when the system gives U_d (a vertex runs out of untried primitives,
-  /// and the interior points of its edges keep the tree extensible) and for rrt-rc, else (a grid
-  /// of a continuous U, or random controls) the primitive's length: the ends of whole
-  /// primitives, not the ends of edges cut short by an obstacle, from which extensions mostly
-  /// collide. Measured with kinoplan-bench plan (docs/planners.md): the point mass 2.2x, the
-  /// second-order car 1.1x and the spacecraft 2.6x faster than with every step; parking and the
-  /// bug trap need every step.
+  /// automatic: every step for rrt-rc (its models shorten the primitives), half the primitive's
+  /// length when the system gives U_d (a vertex runs out of untried primitives, and the middle
+  /// of its edges keeps the tree extensible), else (a grid of a continuous U, or random
+  /// controls) the primitive's length: the ends of whole primitives, not the ends of edges cut
+  /// short by an obstacle, from which extensions mostly collide. Measured with kinoplan-bench
+  /// plan (docs/planners.md): against every step, half the primitive is 4x faster on the
+  /// corridors and 1.3x on parking; the primitive's length is 2.2x faster on the point mass and
+  /// 2.6x on the spacecraft.
   int swath_stride = 0;
   /// When true, the RDT family (rrt, rrt-random, birrt, rrt-rc) measures nearness with the
   /// system's exact optimal-curve cost where there is one (Dubins or Reeds-Shepp length of the

@@ -124,12 +124,14 @@ int valid_prefix(const Checker& checker, const State* path, int n) {
 }
 
 /// The swath resolution of a tree of `sys` with primitives of `steps` steps: options.swath_stride,
-/// or when 0, every step if the system gives U_d or the primitives will be refined (`refine`:
-/// rrt-rc's shorter models), else the primitive's length (PlannerOptions::swath_stride).
+/// or when 0: every step if the primitives will be refined (`refine`: rrt-rc's shorter models),
+/// half the primitive's length if the system gives U_d, else the primitive's length
+/// (PlannerOptions::swath_stride).
 template <class S>
 int swath_stride(const S& sys, const PlannerOptions& options, int steps, bool refine) {
   if (options.swath_stride > 0) return options.swath_stride;
-  return sys.action_set().discrete().empty() && !refine ? std::max(1, steps) : 1;
+  if (refine) return 1;
+  return sys.action_set().discrete().empty() ? std::max(1, steps) : std::max(1, steps / 2);
 }
 
 /// A tree grown by the LPM of Section 14.4.3 (see the file comment). S may be a ReversedSystem.
