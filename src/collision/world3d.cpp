@@ -107,7 +107,13 @@ struct Convex {
   Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  // box: its axes as columns
   Eigen::Vector3d half = Eigen::Vector3d::Zero();      // box: half extents
   double radius = 0.0;                                 // the ball's radius, or the box's bounding ball's
+  Eigen::Vector3d extent = Eigen::Vector3d::Zero();    // half extents of its axis-aligned bounding box
 };
+
+/// The half extents of the axis-aligned bounding box of c (in the frame c is expressed in).
+Eigen::Vector3d extent_of(const Convex& c) {
+  return c.ball ? Eigen::Vector3d::Constant(c.radius) : Eigen::Vector3d(c.axes.cwiseAbs() * c.half);
+}
 
 Convex convex_of(const Shape3D& shape) {
   return std::visit(
@@ -122,6 +128,7 @@ Convex convex_of(const Shape3D& shape) {
           c.ball = true;
           c.center = s.center();
           c.radius = s.radius();
+          c.extent = extent_of(c);
           return c;
         } else if constexpr (std::is_same_v<T, Cylinder>) {
           c.center = s.center();
@@ -132,6 +139,7 @@ Convex convex_of(const Shape3D& shape) {
           return c;
         }
         c.radius = c.half.norm();
+        c.extent = extent_of(c);
         return c;
       },
       shape);
@@ -142,7 +150,13 @@ Convex placed_convex(const Convex& c, const Eigen::Matrix3d& rotation, const Eig
   Convex out = c;
   out.center = rotation * c.center + position;
   out.axes = rotation * c.axes;
+  out.extent = extent_of(out);
   return out;
+}
+
+/// The distance between the axis-aligned bounding boxes of a and b: a lower bound on theirs.
+double bounding_box_gap(const Convex& a, const Convex& b) {
+  return ((b.center - a.center).cwiseAbs() - a.extent - b.extent).cwiseMax(0.0).norm();
 }
 
 /// Distance from point x to box b (clamped in the box frame).
@@ -156,7 +170,9 @@ double point_box_distance(const Eigen::Vector3d& x, const Convex& b) {
 /// Real-Time Collision Detection, Section 4.4.1: with R = A^T B (R_ij = a_i . b_j) and t the
 /// centre offset in a's frame, the face axes a_i and b_j and the edge axes a_i x b_j (of length
 /// sqrt(1 - R_ij^2); nearly parallel edges, length below 1e-3, are left to the face axes).
-double box_box_gap(const Convex& a, const Convex& b) {
+/// Returns as soon as the gap reaches `enough` (the caller's best bound so far: a larger gap
+/// changes nothing), face axes first, the cheaper ones.
+double box_box_gap(const Convex& a, const Convex& b, double enough) {
   const Eigen::Matrix3d R = a.axes.transpose() * b.axes;
   const Eigen::Matrix3d absR = R.cwiseAbs();
   const Eigen::Vector3d t = a.axes.transpose() * (b.center - a.center);
@@ -165,6 +181,7 @@ double box_box_gap(const Convex& a, const Convex& b) {
   double gap = -std::numeric_limits<double>::infinity();
   for (int i = 0; i < 3; ++i) gap = std::max(gap, std::abs(t(i)) - ea(i) - absR.row(i).dot(eb));
   for (int j = 0; j < 3; ++j) gap = std::max(gap, std::abs(t.dot(R.col(j))) - absR.col(j).dot(ea) - eb(j));
+  if (gap >= enough) return gap;
   for (int i = 0; i < 3; ++i) {
     const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
     for (int j = 0; j < 3; ++j) {
@@ -181,15 +198,16 @@ double box_box_gap(const Convex& a, const Convex& b) {
 }
 
 /// A lower bound on the distance between two solids (0 when they may overlap): see
-/// World3D::clearance_bound.
-double pair_bound(const Convex& a, const Convex& b) {
+/// World3D::clearance_bound. Between boxes it may stop short of the best bound once it reaches
+/// `enough`.
+double pair_bound(const Convex& a, const Convex& b, double enough) {
   if (a.ball || b.ball) {
     if (a.ball && b.ball) return std::max((b.center - a.center).norm() - a.radius - b.radius, 0.0);
     const Convex& ball = a.ball ? a : b;
     const Convex& box = a.ball ? b : a;
     return std::max(point_box_distance(ball.center, box) - ball.radius, 0.0);
   }
-  return std::max(box_box_gap(a, b), 0.0);
+  return std::max(box_box_gap(a, b, enough), 0.0);
 }
 
 fcl::Transform3d placement(const Eigen::Vector3d& position, const Eigen::Quaterniond& orientation, const char* where) {
@@ -326,10 +344,13 @@ double World3D::clearance_bound(const Body3D& body, const Eigen::Vector3d& posit
   for (const Convex& part : geometry.convex) {
     const Convex a = placed_convex(part, rotation, position);
     for (const Convex& b : impl_->convex) {
-      // The bounding balls first: a pair that cannot come closer than `nearest` is skipped.
+      // The bounding balls and boxes first: a pair that cannot come closer than `nearest` is
+      // skipped. Each of the three is a lower bound on the pair's distance, so is the largest.
       const double balls = (b.center - a.center).norm() - a.radius - b.radius;
       if (balls >= nearest) continue;
-      nearest = std::min(nearest, std::max(balls, pair_bound(a, b)));
+      const double boxes = bounding_box_gap(a, b);
+      if (boxes >= nearest) continue;
+      nearest = std::min(nearest, std::max({balls, boxes, pair_bound(a, b, nearest)}));
       if (nearest <= 0.0) return 0.0;
     }
   }

@@ -347,20 +347,25 @@ TEST_CASE("RDT goal steering: the first vertex's Reeds-Shepp shot reaches the go
 
 TEST_CASE("RDT goal steering solves the point mass with time-optimal shots, and is ignored without steering",
           "[rdt][goal_steer]") {
-  PlannerOptions options = rdt_test_options(6);
-  options.goal_steer = 0.2;
   // The double integrator's shot is bang-coast-bang on each axis: RK4 integrates it exactly, so
-  // the plan ends at the centre of X_G to rounding.
-  plan_scenario("point_mass_polygons", options, [&](const auto& scenario, const auto& sys, const auto& checker,
-                                                    const auto& x0, const auto& result) {
-    INFO(result.message << ", " << result.stats.goal_shots << " shots");
-    REQUIRE(result.exact);
-    check_plan(scenario, sys, checker, x0, result, options.step, false);
-    REQUIRE(result.stats.goal_shots > 0);
-    const Eigen::VectorXd end = result.trajectory.final_state();
-    const bool by_shot = (end - scenario.goal.center()).cwiseAbs().maxCoeff() < 1e-9;
-    REQUIRE(by_shot);  // at this seed a shot ends the search (the tree alone stops at the goal's boundary)
-  });
+  // a plan ended by a shot ends at the centre of X_G to rounding (the tree alone stops at the
+  // goal's boundary). Whether a shot or the tree gets there first depends on the seed: among the
+  // first eight seeds some plan must end by a shot.
+  int by_shot = 0;
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    PlannerOptions options = rdt_test_options(seed);
+    options.goal_steer = 0.2;
+    plan_scenario("point_mass_polygons", options, [&](const auto& scenario, const auto& sys, const auto& checker,
+                                                      const auto& x0, const auto& result) {
+      INFO("seed " << seed << ": " << result.message << ", " << result.stats.goal_shots << " shots");
+      REQUIRE(result.exact);
+      check_plan(scenario, sys, checker, x0, result, options.step, false);
+      REQUIRE(result.stats.goal_shots > 0);
+      const Eigen::VectorXd end = result.trajectory.final_state();
+      if ((end - scenario.goal.center()).cwiseAbs().maxCoeff() < 1e-9) ++by_shot;
+    });
+  }
+  REQUIRE(by_shot > 0);
   // The second-order car has no steering function: goal_steer changes nothing, not even the
   // random sequence.
   auto controls_of = [&](double goal_steer) {

@@ -101,8 +101,9 @@ public:
   /// certificates (any lower bound keeps them sound; SpatialValidityChecker uses this one). Without
   /// meshes it needs no GJK: a cylinder is replaced by its bounding box (the box contains it, so
   /// the distance to the box bounds the distance to the cylinder from below), and each pair of
-  /// solids gets the largest of three lower bounds,
+  /// solids gets the largest of these lower bounds,
   ///   - the bounding balls: |c1 - c2| - r1 - r2;
+  ///   - the axis-aligned bounding boxes: the distance between them;
   ///   - ball and box: the distance from the ball's centre to the box (clamped in the box frame)
   ///     minus the radius, exact;
   ///   - box and box: the largest gap |t . L| - sum_i h1_i |a_i . L| - sum_j h2_j |b_j . L| over
@@ -110,8 +111,8 @@ public:
   ///     products): the projections of the two boxes onto a unit L are that far apart, so no two
   ///     points are closer; exact when the closest features are a face and anything, or two
   ///     edges, and no gap is positive exactly when the boxes overlap (the separating-axis theorem);
-  /// and the minimum over the pairs (pairs whose bounding balls are farther than the best so far
-  /// are skipped), a scan linear in the number of obstacles (no broad phase: the worlds here have
+  /// and the minimum over the pairs (pairs whose bounding balls or boxes are farther than the best
+  /// so far are skipped, and the separating axes stop once one is), a scan linear in the number of obstacles (no broad phase: the worlds here have
   /// tens of them). With a mesh in the world or the body this is clearance() itself. Same input
   /// checks as collides.
   double clearance_bound(const Body3D& body, const Eigen::Vector3d& position,

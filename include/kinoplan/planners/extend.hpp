@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <concepts>
 #include <cstdint>
@@ -238,19 +239,40 @@ public:
     std::size_t count = 0;
     auto uniform = [this] { return random_.uniform(); };
     if (options_.local_planner == LocalPlanner::best_control) {
-      std::size_t untried = 0;
-      for (std::size_t j = 0; j < fixed.size(); ++j)
-        if (!tried(pid, static_cast<int>(j))) untried_[untried++] = static_cast<int>(j);
-      // More than the model allows per extension: a uniformly random subset (partial
-      // Fisher-Yates shuffle).
+      const std::uint64_t* marks = &m.tried[static_cast<std::size_t>(pid) * m.words];
+      const std::size_t untried = untried_count(pid);
       const std::size_t take = std::min(untried, m.per_extension);
-      if (take < untried)
+      if (take < untried && 2 * untried >= fixed.size()) {
+        // More than the model allows per extension, and at least half of U_d untried (a grid of
+        // a continuous U: 3^m candidates, a handful per extension): a uniformly random subset
+        // by rejection, about two draws per pick, instead of listing every untried candidate.
+        const auto n = static_cast<double>(fixed.size());
         for (std::size_t i = 0; i < take; ++i) {
-          const std::size_t left = untried - i;
-          const auto offset = static_cast<std::size_t>(random_.uniform() * static_cast<double>(left));
-          const std::size_t j = i + std::min(left - 1, offset);
-          std::swap(untried_[i], untried_[j]);
+          int j;
+          do {
+            j = static_cast<int>(std::min(fixed.size() - 1, static_cast<std::size_t>(random_.uniform() * n)));
+          } while (tried(pid, j) || std::find(untried_.begin(), untried_.begin() + static_cast<std::ptrdiff_t>(i), j) !=
+                                        untried_.begin() + static_cast<std::ptrdiff_t>(i));
+          untried_[i] = j;
         }
+      } else {
+        // The untried candidates in order, word by word; more than the model allows per
+        // extension: a uniformly random subset (partial Fisher-Yates shuffle).
+        std::size_t listed = 0;
+        for (std::size_t w = 0; w < m.words; ++w)
+          for (std::uint64_t open = ~marks[w]; open != 0; open &= open - 1) {
+            const std::size_t j = 64 * w + static_cast<std::size_t>(std::countr_zero(open));
+            if (j >= fixed.size()) break;
+            untried_[listed++] = static_cast<int>(j);
+          }
+        if (take < untried)
+          for (std::size_t i = 0; i < take; ++i) {
+            const std::size_t left = untried - i;
+            const auto offset = static_cast<std::size_t>(random_.uniform() * static_cast<double>(left));
+            const std::size_t j = i + std::min(left - 1, offset);
+            std::swap(untried_[i], untried_[j]);
+          }
+      }
       for (std::size_t i = 0; i < take; ++i)
         candidates_[count++] = {fixed[static_cast<std::size_t>(untried_[i])], untried_[i], 0, 0.0};
       for (int r = 0; r < options_.random_controls; ++r)
@@ -367,9 +389,16 @@ private:
   }
   bool exhausted(int point) const {
     if (options_.local_planner != LocalPlanner::best_control || options_.random_controls > 0) return false;
-    for (std::size_t j = 0; j < model_ref().fixed.size(); ++j)
-      if (!tried(point, static_cast<int>(j))) return false;
-    return true;
+    return untried_count(point) == 0;
+  }
+  // The candidates of the current model that `point` has not tried (tried-marks beyond U_d are
+  // never set).
+  std::size_t untried_count(int point) const {
+    const Model& m = model_ref();
+    const std::uint64_t* marks = &m.tried[static_cast<std::size_t>(point) * m.words];
+    std::size_t count = m.fixed.size();
+    for (std::size_t w = 0; w < m.words; ++w) count -= static_cast<std::size_t>(std::popcount(marks[w]));
+    return count;
   }
 
   const S& sys_;
