@@ -842,6 +842,12 @@ TEST_CASE("clearance_bound is a lower bound on clearance, tight for face separat
   const Body3D cube = Body3D::box(V3(1, 1, 1));
   CHECK(wall.clearance_bound(cube, V3(1.75, 0.3, -0.2), Q::Identity()) == near(0.75, 1e-12));
   CHECK(wall.clearance_bound(cube, V3(1.75, 0.3, -0.2), Q(Eigen::AngleAxisd(0.7, V3::UnitX()))) == near(0.75, 1e-12));
+  // Parallel edges, diagonally apart: every separating axis gives 1 (the edge axes of parallel
+  // edges are left out), the bounding boxes give the true sqrt(2).
+  World3D block;
+  block.add_box(V3(0, 0, 0), V3(1, 1, 1));
+  CHECK(block.clearance(cube, V3(2, 2, 0), Q::Identity()) == near(std::sqrt(2.0), 1e-6));
+  CHECK(block.clearance_bound(cube, V3(2, 2, 0), Q::Identity()) == near(std::sqrt(2.0), 1e-12));
   // A mesh in the world: clearance itself. The empty world: +inf.
   World3D with_mesh;
   with_mesh.add_box(V3(0, 0, 0), V3(1, 4, 4));
