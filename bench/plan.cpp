@@ -94,6 +94,8 @@ options:
                     per scenario: OMPL SST's median final cost C and the median time each of our
                     anytime planners needs to reach a cost <= C; the other planners still stop at
                     their first solution
+  --sst-radii A,B   SST's selection radius delta_BN = A and pruning radius delta_s = B for both
+                    ours and OMPL's (default: each side's own, 0.2 and 0.1 on both)
   --seed S          seed of run 0 (run r uses S + r; OMPL's RNG is seeded once with S) (default 1)
   --plot            also draw PNGs with bench/plot_plan.py (needs python3 with matplotlib)
   --quiet           no progress bar on stderr
@@ -260,6 +262,8 @@ struct OurOverrides {
 };
 OurOverrides overrides;
 bool anytime_mode = false;  // --anytime
+// --sst-radii: SST's (selection, pruning) radii for both sides; unset: each side's defaults.
+std::optional<std::pair<double, double>> sst_radii;
 
 // The planners that improve their solution until the time limit (in --anytime mode).
 bool is_anytime_planner(const std::string& planner) {
@@ -325,6 +329,10 @@ planners::PlannerOptions our_options(const ScenarioSetup& setup, const std::stri
   o.goal_bias = setup.goal_bias;
   // An anytime planner stops at its first solution, as OMPL's planners do, unless --anytime.
   o.stop_at_first_solution = !(anytime_mode && is_anytime_planner(planner));
+  if (sst_radii) {
+    o.selection_radius = sst_radii->first;
+    o.pruning_radius = sst_radii->second;
+  }
   for (const OptionOverride& item : overrides.items)
     std::visit(
         [&]<class T>(T planners::PlannerOptions::*member) { o.*member = std::get<T>(item.value); },
@@ -390,7 +398,15 @@ public:
 
 ob::PlannerPtr make_ompl_planner(const std::string& name, const oc::SpaceInformationPtr& si, double goal_bias) {
   if (name == "RRT") return ompl_planner_with_bias<oc::RRT>(si, goal_bias);
-  if (name == "SST") return ompl_planner_with_bias<ObservedSST>(si, goal_bias);
+  if (name == "SST") {
+    auto sst = std::make_shared<ObservedSST>(si);
+    sst->setGoalBias(goal_bias);
+    if (sst_radii) {
+      sst->setSelectionRadius(sst_radii->first);
+      sst->setPruningRadius(sst_radii->second);
+    }
+    return sst;
+  }
   if (name == "KPIECE1") return ompl_planner_with_bias<oc::KPIECE1>(si, goal_bias);
   if (name == "EST") return ompl_planner_with_bias<oc::EST>(si, goal_bias);
   if (name == "PDST") return ompl_planner_with_bias<oc::PDST>(si, goal_bias);
@@ -669,6 +685,10 @@ std::string setup_text(const ScenarioInfo& info) {
     << "primitive duration " << info.setup.primitive_duration << " s = " << n
     << " steps; OMPL: propagation step size h, min = max control duration = " << n << " steps\n"
     << "goal bias " << info.setup.goal_bias << " (both)\n"
+    << "SST radii: "
+    << (sst_radii ? "selection " + json_number(sst_radii->first) + ", pruning " + json_number(sst_radii->second) + " (both)"
+                  : std::string("each side's defaults (0.2, 0.1)"))
+    << "\n"
     << "our planner options set: " << (overrides.text.empty() ? std::string("(defaults)") : overrides.text) << "\n"
     << (anytime_mode ? "anytime mode: sst, rrt*-steer and OMPL SST (minimizing plan duration) run for the whole time limit\n"
                      : "")
@@ -957,6 +977,9 @@ void write_json(const std::filesystem::path& path, const std::vector<ScenarioInf
   out << "  \"command\": " << json_string(command) << ",\n";
   out << "  \"our_options\": " << json_string(overrides.text) << ",\n";
   out << "  \"anytime_mode\": " << json_bool(anytime_mode) << ",\n";
+  out << "  \"sst_radii\": "
+      << (sst_radii ? "[" + json_number(sst_radii->first) + ", " + json_number(sst_radii->second) + "]" : std::string("null"))
+      << ",\n";
   out << "  \"suite\": " << json_string(suite) << ",\n  \"runs_per_planner\": " << run_count
       << ",\n  \"seed\": " << seed << ",\n";
   out << "  \"scenarios\": [\n";
@@ -1168,6 +1191,12 @@ int run_plan_command(int argc, char** argv) {
       const double v = number(value());
       if (!(v >= 0) || v != std::floor(v) || v > 4e9) usage_error("--seed needs a whole number in [0, 4e9]");
       seed = static_cast<std::uint64_t>(v);
+    } else if (arg == "--sst-radii") {
+      const std::vector<std::string> parts = split(value(), ',');
+      if (parts.size() != 2) usage_error("--sst-radii needs two numbers A,B");
+      const double selection = number(parts[0]), pruning = number(parts[1]);
+      if (!(selection > 0) || !(pruning > 0)) usage_error("--sst-radii: both radii must be positive");
+      sst_radii = std::make_pair(selection, pruning);
     } else if (arg == "--anytime") {
       anytime_mode = true;
     } else if (arg == "--quiet") {
