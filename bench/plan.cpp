@@ -399,13 +399,13 @@ public:
 ob::PlannerPtr make_ompl_planner(const std::string& name, const oc::SpaceInformationPtr& si, double goal_bias) {
   if (name == "RRT") return ompl_planner_with_bias<oc::RRT>(si, goal_bias);
   if (name == "SST") {
-    auto sst = std::make_shared<ObservedSST>(si);
-    sst->setGoalBias(goal_bias);
+    ob::PlannerPtr planner = ompl_planner_with_bias<ObservedSST>(si, goal_bias);
+    auto* sst = static_cast<ObservedSST*>(planner.get());
     if (sst_radii) {
       sst->setSelectionRadius(sst_radii->first);
       sst->setPruningRadius(sst_radii->second);
     }
-    return sst;
+    return planner;
   }
   if (name == "KPIECE1") return ompl_planner_with_bias<oc::KPIECE1>(si, goal_bias);
   if (name == "EST") return ompl_planner_with_bias<oc::EST>(si, goal_bias);

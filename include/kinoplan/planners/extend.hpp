@@ -239,7 +239,7 @@ public:
     std::size_t count = 0;
     auto uniform = [this] { return random_.uniform(); };
     if (options_.local_planner == LocalPlanner::best_control) {
-      const std::uint64_t* marks = &m.tried[static_cast<std::size_t>(pid) * m.words];
+      const std::uint64_t* marks = marks_of(pid);
       const std::size_t untried = untried_count(pid);
       const std::size_t take = std::min(untried, m.per_extension);
       if (take < untried && 2 * untried >= fixed.size()) {
@@ -377,10 +377,14 @@ private:
   };
 
   const Model& model_ref() const { return models_[static_cast<std::size_t>(current_)]; }
-  bool tried(int point, int control) const {
+  // The tried-marks of `point` in the current model: m.words words, bit j for candidate j.
+  // (data() + offset: a model without fixed candidates has no words, and its vector may be empty.)
+  const std::uint64_t* marks_of(int point) const {
     const Model& m = model_ref();
-    return (m.tried[static_cast<std::size_t>(point) * m.words + static_cast<std::size_t>(control) / 64] >>
-            (static_cast<unsigned>(control) % 64)) & 1u;
+    return m.tried.data() + static_cast<std::size_t>(point) * m.words;
+  }
+  bool tried(int point, int control) const {
+    return (marks_of(point)[static_cast<std::size_t>(control) / 64] >> (static_cast<unsigned>(control) % 64)) & 1u;
   }
   void mark_tried(int point, int control) {
     Model& m = models_[static_cast<std::size_t>(current_)];
@@ -395,7 +399,7 @@ private:
   // never set).
   std::size_t untried_count(int point) const {
     const Model& m = model_ref();
-    const std::uint64_t* marks = &m.tried[static_cast<std::size_t>(point) * m.words];
+    const std::uint64_t* marks = marks_of(point);
     std::size_t count = m.fixed.size();
     for (std::size_t w = 0; w < m.words; ++w) count -= static_cast<std::size_t>(std::popcount(marks[w]));
     return count;
