@@ -56,19 +56,71 @@ namespace kinoplan::bench::ompl_control {
 namespace ob = ompl::base;
 namespace oc = ompl::control;
 
+enum class BlockKind { real, angle, quaternion };
+struct StateBlock {
+  BlockKind kind;
+  int first;  // first coordinate of our state
+  int size;   // coordinates (1 for an angle, 4 for a quaternion)
+};
+
+/// Our state x from an OMPL compound state laid out in `blocks`.
+template <class State>
+void state_from_ompl(const std::vector<StateBlock>& blocks, const ob::State* state, State& x) {
+  const auto* c = state->as<ob::CompoundState>();
+  for (std::size_t b = 0; b < blocks.size(); ++b) {
+    const StateBlock& block = blocks[b];
+    const auto i = static_cast<unsigned>(b);
+    if (block.kind == BlockKind::real) {
+      const double* v = c->as<ob::RealVectorStateSpace::StateType>(i)->values;
+      for (int k = 0; k < block.size; ++k) x(block.first + k) = v[k];
+    } else if (block.kind == BlockKind::angle) {
+      x(block.first) = c->as<ob::SO2StateSpace::StateType>(i)->value;
+    } else {  // ours (a, b, c, d) with a the scalar part; OMPL's (x, y, z, w)
+      const auto* q = c->as<ob::SO3StateSpace::StateType>(i);
+      x(block.first) = q->w;
+      x(block.first + 1) = q->x;
+      x(block.first + 2) = q->y;
+      x(block.first + 3) = q->z;
+    }
+  }
+}
+
+/// The compound space measured by our Topology::distance (the L2 combination of the weighted
+/// coordinates) instead of OMPL's weighted sum of the subspace distances: `--ompl-metric ours`,
+/// to tell the metric's part in a difference between the planners from the rest.
+class TopologyMetricSpace : public ob::CompoundStateSpace {
+public:
+  explicit TopologyMetricSpace(Topology topology) : topology_(std::move(topology)) {}
+  void set_blocks(std::vector<StateBlock> blocks) { blocks_ = std::move(blocks); }
+  double distance(const ob::State* a, const ob::State* b) const override {
+    using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, 64, 1>;
+    Vector xa(topology_.dim()), xb(topology_.dim());
+    state_from_ompl(blocks_, a, xa);
+    state_from_ompl(blocks_, b, xb);
+    return topology_.distance(xa, xb);
+  }
+
+private:
+  Topology topology_;
+  std::vector<StateBlock> blocks_;
+};
+
+/// Which distance OMPL's planners use: its compound one (the default an OMPL user gets) or ours.
+enum class OmplMetric { compound, ours };
+
 /// How our state vector maps onto the subspaces of the compound OMPL space.
 class StateLayout {
 public:
-  enum class Kind { real, angle, quaternion };
-  struct Block {
-    Kind kind;
-    int first;  // first coordinate of our state
-    int size;   // coordinates (1 for an angle, 4 for a quaternion)
-  };
+  using Kind = BlockKind;
+  using Block = StateBlock;
 
   /// Throws std::invalid_argument when a real coordinate has no finite bounds.
-  StateLayout(const Topology& topology, const collision::StateBounds& bounds) {
-    auto compound = std::make_shared<ob::CompoundStateSpace>();
+  StateLayout(const Topology& topology, const collision::StateBounds& bounds, OmplMetric metric = OmplMetric::compound) {
+    if (topology.dim() > 64) throw std::invalid_argument("OMPL adapter: at most 64 state coordinates");
+    std::shared_ptr<TopologyMetricSpace> ours;
+    if (metric == OmplMetric::ours) ours = std::make_shared<TopologyMetricSpace>(topology);
+    const std::shared_ptr<ob::CompoundStateSpace> compound =
+        ours ? ours : std::make_shared<ob::CompoundStateSpace>();
     const int n = topology.dim();
     for (int i = 0; i < n;) {
       const CoordinateKind kind = topology.kind(i);
@@ -99,6 +151,7 @@ public:
         i = j;
       }
     }
+    if (ours) ours->set_blocks(blocks_);
     compound->lock();
     space_ = compound;
   }
@@ -129,23 +182,7 @@ public:
 
   template <class State>
   void from_ompl(const ob::State* state, State& x) const {
-    const auto* c = state->as<ob::CompoundState>();
-    for (std::size_t b = 0; b < blocks_.size(); ++b) {
-      const Block& block = blocks_[b];
-      const auto i = static_cast<unsigned>(b);
-      if (block.kind == Kind::real) {
-        const double* v = c->as<ob::RealVectorStateSpace::StateType>(i)->values;
-        for (int k = 0; k < block.size; ++k) x(block.first + k) = v[k];
-      } else if (block.kind == Kind::angle) {
-        x(block.first) = c->as<ob::SO2StateSpace::StateType>(i)->value;
-      } else {
-        const auto* q = c->as<ob::SO3StateSpace::StateType>(i);
-        x(block.first) = q->w;
-        x(block.first + 1) = q->x;
-        x(block.first + 2) = q->y;
-        x(block.first + 3) = q->z;
-      }
-    }
+    state_from_ompl(blocks_, state, x);
   }
 
 private:

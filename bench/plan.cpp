@@ -38,6 +38,8 @@
 #include <limits>
 #include <map>
 #include <optional>
+#include <random>
+#include <tuple>
 #include <sstream>
 #include <string>
 #include <string_view>
@@ -96,6 +98,9 @@ options:
                     their first solution
   --sst-radii A,B   SST's selection radius delta_BN = A and pruning radius delta_s = B for both
                     ours and OMPL's (default: each side's own, 0.2 and 0.1 on both)
+  --ompl-metric M   compound (default): OMPL's own distance, the weighted sum of its subspaces'
+                    distances (|d(p, v)| + rotation angle + |d omega|); ours: our Topology::distance,
+                    the L2 combination of every weighted coordinate, on OMPL's side too
   --seed S          seed of run 0 (run r uses S + r; OMPL's RNG is seeded once with S) (default 1)
   --plot            also draw PNGs with bench/plot_plan.py (needs python3 with matplotlib)
   --quiet           no progress bar on stderr
@@ -264,6 +269,9 @@ OurOverrides overrides;
 bool anytime_mode = false;  // --anytime
 // --sst-radii: SST's (selection, pruning) radii for both sides; unset: each side's defaults.
 std::optional<std::pair<double, double>> sst_radii;
+// --ompl-metric: the distance of OMPL's state space.
+ompl_control::OmplMetric ompl_metric = ompl_control::OmplMetric::compound;
+const char* ompl_metric_name() { return ompl_metric == ompl_control::OmplMetric::ours ? "ours" : "compound"; }
 
 // The planners that improve their solution until the time limit (in --anytime mode).
 bool is_anytime_planner(const std::string& planner) {
@@ -438,7 +446,7 @@ RunRecord run_ompl(const io::Scenario& scenario, const ScenarioSetup& setup, con
   using Action = typename S::Action;
   RunRecord r;
   const State x0 = scenario.start;
-  const adapter::StateLayout layout(sys.topology(), scenario.bounds);
+  const adapter::StateLayout layout(sys.topology(), scenario.bounds, ompl_metric);
   const ob::StateSpacePtr& space = layout.space();
   const unsigned workspace_dim = scenario.planar() ? 2u : 3u;
   space->registerDefaultProjection(
@@ -561,6 +569,7 @@ struct Summary {
   double median_run_time = nan;
   double median_cost = nan;
   double median_nodes = nan;
+  std::vector<double> success_times;  // first-solution times of the successful runs
   std::string message;
 };
 
@@ -588,6 +597,7 @@ Summary summarize(const std::string& scenario, const std::string& planner, const
     }
   }
   if (s.runs > 0) s.success_rate = static_cast<double>(s.successes) / s.runs;
+  s.success_times = times;
   s.median_time = quantile(times, 0.5);
   s.q1_time = quantile(times, 0.25);
   s.q3_time = quantile(times, 0.75);
@@ -688,6 +698,10 @@ std::string setup_text(const ScenarioInfo& info) {
     << "SST radii: "
     << (sst_radii ? "selection " + json_number(sst_radii->first) + ", pruning " + json_number(sst_radii->second) + " (both)"
                   : std::string("each side's defaults (0.2, 0.1)"))
+    << "\n"
+    << "OMPL metric: "
+    << (ompl_metric == ompl_control::OmplMetric::ours ? "ours (Topology::distance)"
+                                                      : "compound (weighted sum of the subspace distances)")
     << "\n"
     << "our planner options set: " << (overrides.text.empty() ? std::string("(defaults)") : overrides.text) << "\n"
     << (anytime_mode ? "anytime mode: sst, rrt*-steer and OMPL SST (minimizing plan duration) run for the whole time limit\n"
@@ -802,7 +816,31 @@ struct Ratio {
   // "time"): the fairer ratio when the success rates differ.
   double ompl_rrt_all = nan, rrt_all = nan, ratio_all = nan;
   double ompl_rrt_success = nan, rrt_success = nan;
+  // 95% percentile-bootstrap interval of `ratio`: first-solution times are heavy-tailed (the
+  // spacecraft's quartiles span a factor of 5 to 20), so a median of 40 runs can move by tens of
+  // percent between measurements; the interval says how far.
+  double ratio_low = nan, ratio_high = nan;
 };
+
+// The 2.5% and 97.5% quantiles of median(b) / median(a) over resamples of a and of b (with
+// replacement, each of its own size). Deterministic: a fixed seed.
+std::pair<double, double> bootstrap_ratio_interval(const std::vector<double>& a, const std::vector<double>& b,
+                                                   int resamples = 4000) {
+  if (a.empty() || b.empty()) return {nan, nan};
+  std::mt19937_64 random(20261218);
+  std::vector<double> ratios, draw_a(a.size()), draw_b(b.size());
+  ratios.reserve(static_cast<std::size_t>(resamples));
+  auto resampled_median = [&random](const std::vector<double>& from, std::vector<double>& into) {
+    std::uniform_int_distribution<std::size_t> pick(0, from.size() - 1);
+    for (double& x : into) x = from[pick(random)];
+    return quantile(into, 0.5);
+  };
+  for (int i = 0; i < resamples; ++i) {
+    const double median_a = resampled_median(a, draw_a);
+    ratios.push_back(resampled_median(b, draw_b) / median_a);
+  }
+  return {quantile(ratios, 0.025), quantile(ratios, 0.975)};
+}
 
 std::vector<Ratio> ratios(const std::vector<ScenarioInfo>& scenarios, const std::vector<Summary>& summaries) {
   std::vector<Ratio> out;
@@ -820,6 +858,7 @@ std::vector<Ratio> ratios(const std::vector<ScenarioInfo>& scenarios, const std:
     r.ompl_rrt = theirs->median_time;
     r.rrt = ours->median_time;
     r.ratio = r.ompl_rrt / r.rrt;
+    std::tie(r.ratio_low, r.ratio_high) = bootstrap_ratio_interval(ours->success_times, theirs->success_times);
     r.ompl_rrt_all = theirs->median_run_time;
     r.rrt_all = ours->median_run_time;
     r.ratio_all = r.ompl_rrt_all / r.rrt_all;
@@ -954,11 +993,14 @@ std::string summary_table(const std::vector<Summary>& summaries, const std::vect
       << s.recheck_failures << " |\n";
   }
   if (!rs.empty()) {
-    o << "\n| scenario | OMPL RRT median / our rrt median (successes) | (all runs) | success rrt | success OMPL RRT "
-         "|\n|---|---|---|---|---|\n";
+    auto ratio_text = [](double ratio) {
+      return std::isfinite(ratio) ? fixed(ratio, ratio < 10 ? 2 : 1) + "x" : std::string("-");
+    };
+    o << "\n| scenario | OMPL RRT median / our rrt median (successes) | 95% bootstrap interval | (all runs) | "
+         "success rrt | success OMPL RRT |\n|---|---|---|---|---|---|\n";
     for (const Ratio& r : rs)
-      o << "| " << r.scenario << " | " << (std::isfinite(r.ratio) ? fixed(r.ratio, r.ratio < 10 ? 2 : 1) + "x" : "-") << " | "
-        << (std::isfinite(r.ratio_all) ? fixed(r.ratio_all, r.ratio_all < 10 ? 2 : 1) + "x" : "-") << " | "
+      o << "| " << r.scenario << " | " << ratio_text(r.ratio) << " | " << ratio_text(r.ratio_low) << " - "
+        << ratio_text(r.ratio_high) << " | " << ratio_text(r.ratio_all) << " | "
         << fixed(100 * r.rrt_success, 0) << "% | " << fixed(100 * r.ompl_rrt_success, 0) << "% |\n";
   }
   return o.str();
@@ -980,6 +1022,7 @@ void write_json(const std::filesystem::path& path, const std::vector<ScenarioInf
   out << "  \"sst_radii\": "
       << (sst_radii ? "[" + json_number(sst_radii->first) + ", " + json_number(sst_radii->second) + "]" : std::string("null"))
       << ",\n";
+  out << "  \"ompl_metric\": " << json_string(ompl_metric_name()) << ",\n";
   out << "  \"suite\": " << json_string(suite) << ",\n  \"runs_per_planner\": " << run_count
       << ",\n  \"seed\": " << seed << ",\n";
   out << "  \"scenarios\": [\n";
@@ -1033,6 +1076,7 @@ void write_json(const std::filesystem::path& path, const std::vector<ScenarioInf
     const Ratio& r = rs[i];
     out << "    {\"scenario\": " << json_string(r.scenario) << ", \"ompl_rrt_median_time\": " << json_number(r.ompl_rrt)
         << ", \"rrt_median_time\": " << json_number(r.rrt) << ", \"ratio\": " << json_number(r.ratio)
+        << ", \"ratio_ci95\": [" << json_number(r.ratio_low) << ", " << json_number(r.ratio_high) << "]"
         << ", \"ompl_rrt_median_run_time\": " << json_number(r.ompl_rrt_all)
         << ", \"rrt_median_run_time\": " << json_number(r.rrt_all) << ", \"ratio_all_runs\": " << json_number(r.ratio_all)
         << ", \"rrt_success_rate\": " << json_number(r.rrt_success)
@@ -1197,6 +1241,14 @@ int run_plan_command(int argc, char** argv) {
       const double selection = number(parts[0]), pruning = number(parts[1]);
       if (!(selection > 0) || !(pruning > 0)) usage_error("--sst-radii: both radii must be positive");
       sst_radii = std::make_pair(selection, pruning);
+    } else if (arg == "--ompl-metric") {
+      const std::string name = value();
+      if (name == "compound")
+        ompl_metric = ompl_control::OmplMetric::compound;
+      else if (name == "ours")
+        ompl_metric = ompl_control::OmplMetric::ours;
+      else
+        usage_error("--ompl-metric must be compound or ours, got '" + name + "'");
     } else if (arg == "--anytime") {
       anytime_mode = true;
     } else if (arg == "--quiet") {

@@ -169,6 +169,13 @@ def test_plan_writes_ompl_logs_json_and_rechecks_every_plan(tmp_path):
     pairs = {(row["scenario"], row["planner"]) for row in data["summary"]}
     assert pairs == {(s, p) for s in scenarios for p in ("rrt", "ompl:RRT")}
     assert {r["scenario"] for r in data["ratios"]} == set(scenarios)  # OMPL RRT / our rrt, per scenario
+    for ratio in data["ratios"]:
+        low, high = ratio["ratio_ci95"]
+        if ratio["ratio"] is not None:
+            # One run a side: every bootstrap resample is that run, so the interval is the ratio itself.
+            assert low == pytest.approx(ratio["ratio"]) and high == pytest.approx(ratio["ratio"])
+        else:
+            assert low is None and high is None
     for run in data["runs"]:
         assert run["planner"] in ("rrt", "ompl:RRT")
         if run["success"]:
