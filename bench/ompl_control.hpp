@@ -6,10 +6,12 @@
 // - State space: built from our Topology. Consecutive real coordinates of equal weight form one
 //   RealVectorStateSpace bounded by the scenario bounds, each angle an SO2StateSpace, each
 //   quaternion block an SO3StateSpace; all inside a CompoundStateSpace with the topology's
-//   weights (OMPL's compound distance is the weighted sum of the subspace distances; ours is the
-//   weighted Euclidean norm of the coordinate differences, so nearest neighbours may differ a
-//   little between the two, as they would for any OMPL user's SE(2) space). OMPL's SO3 distance
-//   is half the rotation angle, so its weight is doubled to measure the rotation angle as ours.
+//   weights. OMPL's SO3 distance is half the rotation angle, so its weight is doubled to measure
+//   the rotation angle as ours. The metric: OMPL's compound distance is the weighted sum of the
+//   subspace distances, ours by default the weighted Euclidean norm of all coordinate
+//   differences; the two shape the trees differently (docs/planners.md, "The metric's
+//   combination"), so either side can take the other's: `--ompl-metric ours` (TopologyMetricSpace)
+//   and our PlannerOptions::block_sum_metric (= OMPL's compound distance, tests/cpp/test_nn.cpp).
 // - Control space: a RealVectorControlSpace with the box of our action set; its sampler draws
 //   what our "rrt-random" LPM draws (planners::detail::random_control): an element of U_d when U
 //   is finite, the allowed values of a restricted coordinate (Reeds-Shepp / Dubins speeds), else
@@ -56,53 +58,24 @@ namespace kinoplan::bench::ompl_control {
 namespace ob = ompl::base;
 namespace oc = ompl::control;
 
-enum class BlockKind { real, angle, quaternion };
-struct StateBlock {
-  BlockKind kind;
-  int first;  // first coordinate of our state
-  int size;   // coordinates (1 for an angle, 4 for a quaternion)
-};
-
-/// Our state x from an OMPL compound state laid out in `blocks`.
-template <class State>
-void state_from_ompl(const std::vector<StateBlock>& blocks, const ob::State* state, State& x) {
-  const auto* c = state->as<ob::CompoundState>();
-  for (std::size_t b = 0; b < blocks.size(); ++b) {
-    const StateBlock& block = blocks[b];
-    const auto i = static_cast<unsigned>(b);
-    if (block.kind == BlockKind::real) {
-      const double* v = c->as<ob::RealVectorStateSpace::StateType>(i)->values;
-      for (int k = 0; k < block.size; ++k) x(block.first + k) = v[k];
-    } else if (block.kind == BlockKind::angle) {
-      x(block.first) = c->as<ob::SO2StateSpace::StateType>(i)->value;
-    } else {  // ours (a, b, c, d) with a the scalar part; OMPL's (x, y, z, w)
-      const auto* q = c->as<ob::SO3StateSpace::StateType>(i);
-      x(block.first) = q->w;
-      x(block.first + 1) = q->x;
-      x(block.first + 2) = q->y;
-      x(block.first + 3) = q->z;
-    }
-  }
-}
-
-/// The compound space measured by our Topology::distance (the L2 combination of the weighted
-/// coordinates) instead of OMPL's weighted sum of the subspace distances: `--ompl-metric ours`,
-/// to tell the metric's part in a difference between the planners from the rest.
+/// The compound space measured by our Topology::distance, the L2 combination of the weighted
+/// coordinates, instead of OMPL's weighted sum of its subspaces' distances (`--ompl-metric ours`):
+/// sqrt(sum_k (w_k d_k)^2) over the subspaces' own distances d_k. That is Topology::distance
+/// because a RealVector subspace holds coordinates of one weight (its L2 distance squared is
+/// their weighted sum of squares), an SO2 subspace one angle, and an SO3 subspace (weight twice
+/// ours) one rotation. OMPL's own subspace code measures, at the cost of its compound distance.
 class TopologyMetricSpace : public ob::CompoundStateSpace {
 public:
-  explicit TopologyMetricSpace(Topology topology) : topology_(std::move(topology)) {}
-  void set_blocks(std::vector<StateBlock> blocks) { blocks_ = std::move(blocks); }
   double distance(const ob::State* a, const ob::State* b) const override {
-    using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, 64, 1>;
-    Vector xa(topology_.dim()), xb(topology_.dim());
-    state_from_ompl(blocks_, a, xa);
-    state_from_ompl(blocks_, b, xb);
-    return topology_.distance(xa, xb);
+    const auto* ca = a->as<ob::CompoundState>();
+    const auto* cb = b->as<ob::CompoundState>();
+    double sum = 0.0;
+    for (unsigned i = 0; i < componentCount_; ++i) {
+      const double d = weights_[i] * components_[i]->distance(ca->components[i], cb->components[i]);
+      sum += d * d;
+    }
+    return std::sqrt(sum);
   }
-
-private:
-  Topology topology_;
-  std::vector<StateBlock> blocks_;
 };
 
 /// Which distance OMPL's planners use: its compound one (the default an OMPL user gets) or ours.
@@ -111,16 +84,17 @@ enum class OmplMetric { compound, ours };
 /// How our state vector maps onto the subspaces of the compound OMPL space.
 class StateLayout {
 public:
-  using Kind = BlockKind;
-  using Block = StateBlock;
+  enum class Kind { real, angle, quaternion };
+  struct Block {
+    Kind kind;
+    int first;  // first coordinate of our state
+    int size;   // coordinates (1 for an angle, 4 for a quaternion)
+  };
 
   /// Throws std::invalid_argument when a real coordinate has no finite bounds.
   StateLayout(const Topology& topology, const collision::StateBounds& bounds, OmplMetric metric = OmplMetric::compound) {
-    if (topology.dim() > 64) throw std::invalid_argument("OMPL adapter: at most 64 state coordinates");
-    std::shared_ptr<TopologyMetricSpace> ours;
-    if (metric == OmplMetric::ours) ours = std::make_shared<TopologyMetricSpace>(topology);
     const std::shared_ptr<ob::CompoundStateSpace> compound =
-        ours ? ours : std::make_shared<ob::CompoundStateSpace>();
+        metric == OmplMetric::ours ? std::make_shared<TopologyMetricSpace>() : std::make_shared<ob::CompoundStateSpace>();
     const int n = topology.dim();
     for (int i = 0; i < n;) {
       const CoordinateKind kind = topology.kind(i);
@@ -151,7 +125,6 @@ public:
         i = j;
       }
     }
-    if (ours) ours->set_blocks(blocks_);
     compound->lock();
     space_ = compound;
   }
@@ -182,7 +155,23 @@ public:
 
   template <class State>
   void from_ompl(const ob::State* state, State& x) const {
-    state_from_ompl(blocks_, state, x);
+    const auto* c = state->as<ob::CompoundState>();
+    for (std::size_t b = 0; b < blocks_.size(); ++b) {
+      const Block& block = blocks_[b];
+      const auto i = static_cast<unsigned>(b);
+      if (block.kind == Kind::real) {
+        const double* v = c->as<ob::RealVectorStateSpace::StateType>(i)->values;
+        for (int k = 0; k < block.size; ++k) x(block.first + k) = v[k];
+      } else if (block.kind == Kind::angle) {
+        x(block.first) = c->as<ob::SO2StateSpace::StateType>(i)->value;
+      } else {
+        const auto* q = c->as<ob::SO3StateSpace::StateType>(i);
+        x(block.first) = q->w;
+        x(block.first + 1) = q->x;
+        x(block.first + 2) = q->y;
+        x(block.first + 3) = q->z;
+      }
+    }
   }
 
 private:

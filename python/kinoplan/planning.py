@@ -155,7 +155,7 @@ def plan(
             (one state at a time): correct, but much slower than a built-in system. 2-D worlds only.
         **options: planner options, see :data:`OPTIONS`: ``max_iterations``, ``goal_bias`` (in [0, 1]),
             ``primitive_duration`` (Delta t, a multiple of ``step``), ``step`` (integration step h),
-            ``max_candidates``, ``grid_candidates``, ``random_controls``, ``obstacle_fraction``, ``clip_at_sample``, ``swath_stride``, ``curve_metric``, ``curve_candidates``,
+            ``max_candidates``, ``grid_candidates``, ``random_controls``, ``obstacle_fraction``, ``clip_at_sample``, ``swath_stride``, ``curve_metric``, ``curve_candidates``, ``block_sum_metric``,
             ``goal_steer`` (in [0, 1]), ``progress_interval``; SST: ``selection_radius``, ``pruning_radius``; anytime
             planners: ``stop_at_first_solution``; steering planners: ``max_edge_duration``; EST:
             ``density_cell_size``; birrt: ``connection_tolerance``; rrt-rc:

@@ -33,10 +33,12 @@ target_link_libraries(kinoplan_world_tests PRIVATE fcl)
 target_include_directories(kinoplan_world_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 catch_discover_tests(kinoplan_world_tests)
 
-# Nearest-neighbour search against brute force (a program of its own: it counts allocations by
-# replacing the global operator new, except under the sanitizers, which own the allocator).
+# Nearest-neighbour search against brute force, the block_sum metric against OMPL's compound space
+# (a program of its own: it counts allocations by replacing the global operator new, except under
+# the sanitizers, which own the allocator).
 add_executable(kinoplan_nn_tests test_nn.cpp)
-target_link_libraries(kinoplan_nn_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_project_flags)
+target_link_libraries(kinoplan_nn_tests PRIVATE kinoplan kinoplan_ompl Catch2::Catch2WithMain kinoplan_project_flags)
+target_include_directories(kinoplan_nn_tests PRIVATE ${PROJECT_SOURCE_DIR}/bench)
 if(NOT KINOPLAN_SANITIZE)
   target_compile_definitions(kinoplan_nn_tests PRIVATE KINOPLAN_NN_COUNT_ALLOCATIONS)
 endif()

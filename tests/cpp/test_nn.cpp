@@ -24,6 +24,8 @@
 #include <kinoplan/core/topology.hpp>
 #include <kinoplan/nn/kdtree.hpp>
 
+#include "ompl_control.hpp"  // bench/: the benchmark's OMPL adapter
+
 #ifdef KINOPLAN_NN_COUNT_ALLOCATIONS
 #include "allocation_counter.hpp"
 #endif
@@ -236,6 +238,71 @@ TEST_CASE("kd-tree matches brute force for a car with three trailers", "[nn]") {
 TEST_CASE("kd-tree matches brute force for a rigid body with a quaternion", "[nn]") {
   check_against_brute_force<13>(rigid_body(), 4000, 5, 2000, 6);
   check_against_brute_force<Eigen::Dynamic>(rigid_body(), 1500, 7, 500, 7, 3);
+}
+
+namespace {
+
+// ----- MetricCombination::block_sum -----------------------------------------------------------
+
+Topology summed(Topology t) {
+  t.set_combination(kinoplan::MetricCombination::block_sum);
+  return t;
+}
+
+// OMPL's distance between a and b in the benchmark adapter's compound space for t (RealVector
+// runs of equal weight, an SO2 per angle, an SO3 per quaternion), measured OMPL's way (`compound`:
+// the weighted sum of the subspaces' distances) or ours (L2 of the weighted subspace distances).
+double ompl_distance(const Topology& t, kinoplan::bench::ompl_control::OmplMetric metric, Eigen::VectorXd a,
+                     Eigen::VectorXd b) {
+  const kinoplan::collision::StateBounds bounds{Eigen::VectorXd::Constant(t.dim(), -10.0),
+                                                Eigen::VectorXd::Constant(t.dim(), 10.0)};
+  const kinoplan::bench::ompl_control::StateLayout layout(t, bounds, metric);
+  const ompl::base::StateSpacePtr& space = layout.space();
+  t.normalize(a);  // OMPL's SO2 distance wants angles in [-pi, pi]
+  t.normalize(b);
+  ompl::base::State* sa = space->allocState();
+  ompl::base::State* sb = space->allocState();
+  layout.to_ompl(a, sa);
+  layout.to_ompl(b, sb);
+  const double d = space->distance(sa, sb);
+  space->freeState(sa);
+  space->freeState(sb);
+  return d;
+}
+
+}  // namespace
+
+TEST_CASE("block_sum distance is OMPL's compound-space distance, L2 the adapter's 'ours'", "[nn][block_sum]") {
+  std::mt19937_64 rng(31);
+  const std::vector<Eigen::Vector4d> bases = quaternion_bases(rng);
+  using kinoplan::bench::ompl_control::OmplMetric;
+  for (const Topology& t : {summed(se2()), summed(trailers()), summed(rigid_body())}) {
+    Topology l2 = t;
+    l2.set_combination(kinoplan::MetricCombination::euclidean);
+    for (int k = 0; k < 1000; ++k) {
+      const Eigen::VectorXd a = random_state(t, rng, bases), b = random_state(t, rng, bases);
+      const double ours = t.distance(a, b);
+      CHECK(ours == Approx(ompl_distance(t, OmplMetric::compound, a, b)).epsilon(1e-9).margin(1e-7));
+      CHECK(ours >= l2.distance(a, b) * (1 - 1e-12));
+      // And the adapter's `--ompl-metric ours` space measures our default L2 distance.
+      CHECK(l2.distance(a, b) == Approx(ompl_distance(t, OmplMetric::ours, a, b)).epsilon(1e-9).margin(1e-7));
+    }
+  }
+  // Closed form: SE(2) with weights (1, 0.7, 2.5): blocks {x}, {y} (unequal weights) and {theta}.
+  const Topology t = summed(se2());
+  CHECK(t.block_count() == 3);
+  CHECK(t.distance(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(3, 4, 0.1)) == Approx(3 + 0.7 * 4 + 2.5 * 0.1));
+  Topology equal(3);
+  equal.set_angle(2).set_combination(kinoplan::MetricCombination::block_sum);
+  CHECK(equal.block_count() == 2);
+  CHECK(equal.distance(Eigen::Vector3d(0, 0, pi - 0.1), Eigen::Vector3d(3, 4, -pi + 0.1)) == Approx(5.2));
+}
+
+TEST_CASE("kd-tree matches brute force under block_sum", "[nn][block_sum]") {
+  check_against_brute_force<3>(summed(se2()), 3000, 5, 1000, 41);
+  check_against_brute_force<6>(summed(trailers()), 3000, 5, 1000, 42);
+  check_against_brute_force<13>(summed(rigid_body()), 3000, 5, 1000, 43);
+  check_against_brute_force<Eigen::Dynamic>(summed(rigid_body()), 1500, 7, 500, 44, 3);
 }
 
 TEST_CASE("queries near the wrap find the neighbour on the other side", "[nn]") {

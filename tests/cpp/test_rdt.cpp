@@ -230,6 +230,8 @@ TEST_CASE("RDT refuses bad options and bad problems with clear messages", "[rdt]
     REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.grid_candidates = -1; })), Contains("rdt: grid_candidates must be non-negative"));
     REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.obstacle_fraction = 0.0; })), Contains("rdt: obstacle_fraction"));
     REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.obstacle_fraction = 1.5; })), Contains("rdt: obstacle_fraction"));
+    REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.curve_metric = o.block_sum_metric = true; })),
+                        Contains("rdt: curve_metric and block_sum_metric exclude each other"));
     REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.goal_steer = -0.1; })), Contains("rdt: goal_steer must lie in [0, 1]"));
     REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.goal_steer = 1.5; })), Contains("rdt: goal_steer must lie in [0, 1]"));
     REQUIRE_THROWS_WITH(plan(with([](auto& o) { o.goal_steer = std::nan(""); })), Contains("rdt: goal_steer"));

@@ -197,11 +197,16 @@ TEST_CASE("SST's car plans are never shorter than the straight line at full spee
 }
 
 TEST_CASE("SST keeps its witnesses delta_s apart, one active representative each", "[sst]") {
-  const kp::io::Scenario scenario = scenario_named("point_mass_polygons");
+  // Under either combination of the metric (block_sum: OMPL's compound-space distance, which
+  // differs from the L2 one on the car's (x, y) and theta blocks; the point mass's four
+  // coordinates of equal weight make one block).
+  const bool block_sum = GENERATE(false, true);
+  const kp::io::Scenario scenario = scenario_named(block_sum ? "bug_trap" : "point_mass_polygons");
   PlannerOptions options = test_options(5);
   options.max_iterations = 20000;
   options.pruning_radius = 0.5;
   options.selection_radius = 1.0;
+  options.block_sum_metric = block_sum;
   with_checker(scenario, [&](const auto& sys, const auto& checker) {
     using S = std::decay_t<decltype(sys)>;
     const typename S::State x0 = scenario.start;
@@ -211,7 +216,8 @@ TEST_CASE("SST keeps its witnesses delta_s apart, one active representative each
     const auto witnesses = run.witness_states();
     const auto reps = run.representative_states();
     const auto active = run.active_states();
-    const kp::Topology& topology = sys.topology();
+    const kp::Topology topology = kp::planners::metric_topology(sys.topology(), options);
+    REQUIRE(topology.combination() == (block_sum ? kp::MetricCombination::block_sum : kp::MetricCombination::euclidean));
     INFO(witnesses.size() << " witnesses, " << active.size() << " active, " << result.stats.nodes << " in the tree");
     REQUIRE(witnesses.size() > 100);
     REQUIRE(result.stats.iterations > result.stats.nodes);  // pruning happened

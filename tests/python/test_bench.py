@@ -164,6 +164,7 @@ def test_plan_writes_ompl_logs_json_and_rechecks_every_plan(tmp_path):
     assert "| scenario | planner |" in result.stdout
     data = json.loads((out / "results.json").read_text())
     assert data["sst_radii"] is None  # each side's defaults
+    assert data["ompl_metric"] == "compound"  # OMPL's own distance unless --ompl-metric ours
     scenarios = [s["name"] for s in data["scenarios"]]
     assert {"parallel_parking", "bug_trap", "narrow_corridor", "parallel_parking_trailer"} <= set(scenarios)
     pairs = {(row["scenario"], row["planner"]) for row in data["summary"]}
@@ -221,6 +222,7 @@ def test_plan_bad_arguments_are_usage_errors(tmp_path):
         (["--suite", "cars", "--sst-radii", "0.6"], "--sst-radii needs two numbers A,B"),
         (["--suite", "cars", "--sst-radii", "0.6,-1"], "--sst-radii: both radii must be positive"),
         (["--suite", "cars", "--sst-radii", "0.6,x"], "--sst-radii needs a number, got 'x'"),
+        (["--suite", "cars", "--ompl-metric", "l1"], "--ompl-metric must be compound or ours, got 'l1'"),
         ([], "--suite is required"),
     ]:
         result = subprocess.run([_bench(), "plan", *args, "--out", str(tmp_path)], capture_output=True, text=True)
@@ -242,15 +244,18 @@ def test_plan_anytime_records_cost_over_time_and_compares_with_ompl_sst(tmp_path
     result = subprocess.run(
         [_bench(), "plan", "--suite", "dynamics", "--scenarios", "point_mass_polygons", "--planners",
          "sst,ompl:SST", "--runs", "2", "--time-limit", "1", "--anytime", "--set", "clip_at_sample=true",
-         "--sst-radii", "0.6,0.3", "--out", str(out), "--quiet"],
+         "--sst-radii", "0.6,0.3", "--ompl-metric", "ours", "--out", str(out), "--quiet"],
         capture_output=True, text=True, check=True,
     )
     assert "OMPL SST median final cost C" in result.stdout
     assert "OMPL SST median final cost C" in (out / "summary.md").read_text()
-    assert "SST radii: selection 0.6, pruning 0.3 (both)" in (out / "point_mass_polygons.log").read_text()
+    log = (out / "point_mass_polygons.log").read_text()
+    assert "SST radii: selection 0.6, pruning 0.3 (both)" in log
+    assert "OMPL metric: ours (Topology::distance)" in log
     data = json.loads((out / "results.json").read_text())
     assert data["anytime_mode"] and data["our_options"] == "clip_at_sample=true"
     assert data["sst_radii"] == [0.6, 0.3]
+    assert data["ompl_metric"] == "ours"
     runs = data["runs"]
     assert {r["planner"] for r in runs} == {"sst", "ompl:SST"} and len(runs) == 4
     for run in runs:

@@ -54,6 +54,17 @@ enum class CoordinateKind : std::uint8_t {
   quaternion,  ///< one of the four coordinates of a unit-quaternion block
 };
 
+/// How the weighted coordinate differences w_i d_i combine into one distance.
+enum class MetricCombination : std::uint8_t {
+  /// sqrt(sum_i (w_i d_i)^2) over all coordinates (the Cartesian product method, (5.4), with L2).
+  euclidean,
+  /// sum over the blocks B of sqrt(sum_{i in B} (w_i d_i)^2): the blocks are the maximal runs of
+  /// consecutive real coordinates of equal weight, each angle and each quaternion block. This is
+  /// OMPL's CompoundStateSpace distance (the weighted sum of its subspaces' distances) for the
+  /// compound space of RealVector, SO2 and SO3 subspaces built the same way (bench/ompl_control.hpp).
+  block_sum,
+};
+
 /// Per-coordinate description of a state space and the operations that depend on it.
 class Topology {
 public:
@@ -120,8 +131,20 @@ public:
   Topology& set_weight(int i, double weight) {
     check::non_negative(weight, "Topology::set_weight", "weight");
     mutable_at(i).weight = weight;
+    reindex();  // the blocks of block_sum follow the weights
     return *this;
   }
+
+  /// How distance() combines the coordinates (default: euclidean).
+  Topology& set_combination(MetricCombination combination) {
+    combination_ = combination;
+    return *this;
+  }
+  MetricCombination combination() const { return combination_; }
+  /// The blocks of MetricCombination::block_sum: block_of(i) in 0 .. block_count() - 1,
+  /// non-decreasing in i (a quaternion block's four coordinates share one).
+  int block_of(int i) const { return at(i).block; }
+  int block_count() const { return dim() == 0 ? 0 : coordinates_.back().block + 1; }
 
   /// Brings x to its canonical representation: angles into (-pi, pi], quaternion blocks to unit
   /// norm. Bounds of real coordinates are not enforced (that is a validity question).
@@ -163,9 +186,12 @@ public:
   }
 
   /// Weighted distance sqrt(sum_i (w_i d_i)^2), where d_i is the difference along the manifold
-  /// (short way round for angles, rotation angle for a quaternion block).
+  /// (short way round for angles, rotation angle for a quaternion block); with
+  /// MetricCombination::block_sum the sum over the blocks of each block's sqrt.
   template <class A, class B>
   double distance(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) const {
+    if (combination_ == MetricCombination::block_sum) [[unlikely]]
+      return block_sum_distance(a, b);
     double sum = 0.0;
     for (int i = 0; i < dim(); ++i) {
       const Coordinate& c = coordinates_[static_cast<std::size_t>(i)];
@@ -233,6 +259,36 @@ public:
   }
 
 private:
+  // d_i of coordinate i (the rotation angle at the first coordinate of a quaternion block, whose
+  // other three coordinates the caller skips).
+  template <class A, class B>
+  KINOPLAN_ALWAYS_INLINE static double coordinate_difference(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b,
+                                                             CoordinateKind kind, int i) {
+    if (kind == CoordinateKind::angle) return wrap_angle(b(i) - a(i));
+    if (kind == CoordinateKind::quaternion) {
+      if constexpr (detail::may_hold_quaternion<A>)
+        return quaternion_angle(detail::load4(a, i), detail::load4(b, i));
+      return 0.0;
+    }
+    return b(i) - a(i);
+  }
+
+  template <class A, class B>
+  double block_sum_distance(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) const {
+    double total = 0.0, block = 0.0;
+    for (int i = 0; i < dim(); ++i) {
+      const Coordinate& c = coordinates_[static_cast<std::size_t>(i)];
+      const double d = coordinate_difference(a, b, c.kind, i);
+      block += c.weight * c.weight * d * d;
+      if (c.kind == CoordinateKind::quaternion) i += 3;
+      if (i + 1 == dim() || coordinates_[static_cast<std::size_t>(i + 1)].block != c.block) {
+        total += std::sqrt(block);
+        block = 0.0;
+      }
+    }
+    return total;
+  }
+
   // q / |q| for the block x(i), ..., x(i + 3) (left alone if it is zero).
   template <class Derived>
   KINOPLAN_ALWAYS_INLINE static void normalize_quaternion(Eigen::MatrixBase<Derived>& x, int i) {
@@ -255,6 +311,7 @@ private:
     double upper = std::numeric_limits<double>::infinity();
     double weight = 1.0;
     int block_start = -1;  // first coordinate of the quaternion block, or -1
+    int block = 0;         // block of MetricCombination::block_sum
   };
 
   const Coordinate& at(int i) const {
@@ -268,14 +325,24 @@ private:
   void reindex() {
     angle_indices_.clear();
     quaternion_starts_.clear();
+    int block = -1;
     for (int i = 0; i < dim(); ++i) {
-      const Coordinate& c = coordinates_[static_cast<std::size_t>(i)];
+      Coordinate& c = coordinates_[static_cast<std::size_t>(i)];
       if (c.kind == CoordinateKind::angle) angle_indices_.push_back(i);
       if (c.kind == CoordinateKind::quaternion && c.block_start == i) quaternion_starts_.push_back(i);
+      // A real coordinate continues the block of a real predecessor of the same weight; a
+      // quaternion coordinate continues its own block; anything else starts a block.
+      const Coordinate* previous = i > 0 ? &coordinates_[static_cast<std::size_t>(i - 1)] : nullptr;
+      const bool continues =
+          previous && ((c.kind == CoordinateKind::real && previous->kind == CoordinateKind::real &&
+                        previous->weight == c.weight) ||
+                       (c.kind == CoordinateKind::quaternion && c.block_start != i));
+      c.block = continues ? block : ++block;
     }
   }
 
   std::vector<Coordinate> coordinates_;
+  MetricCombination combination_ = MetricCombination::euclidean;
   std::vector<int> angle_indices_;      // coordinates of kind angle
   std::vector<int> quaternion_starts_;  // first coordinate of each quaternion block
 };

@@ -28,6 +28,10 @@
 /// units (see `relative_slack` and friends) so that a rounding difference between a bound and
 /// Topology::distance can never prune a true answer.
 ///
+/// With MetricCombination::block_sum (the distance is the sum over blocks of each block's L2
+/// part) the same per-coordinate bounds are summed within each block, square-rooted and added
+/// over the blocks: a lower bound of every block's part gives one of their sum.
+///
 /// Points are inserted one at a time (ids 0, 1, 2, ... in insertion order, stable forever); a
 /// leaf that overflows is split at the median of its widest weighted coordinate, and a subtree
 /// whose children become unbalanced (one child holding more than `alpha` of it) is rebuilt at
@@ -132,6 +136,14 @@ public:
           break;
         }
       }
+    }
+    if (topology_.combination() == MetricCombination::block_sum) {
+      blocks_.resize(static_cast<std::size_t>(topology_.block_count()));
+      auto of = [this](int i) -> Coordinates& { return blocks_[static_cast<std::size_t>(topology_.block_of(i))]; };
+      for (const Weighted& c : reals_) of(c.index).reals.push_back(c);
+      for (const Weighted& c : angles_) of(c.index).angles.push_back(c);
+      for (const Weighted& c : quaternions_) of(c.index).quaternions.push_back(c);
+      for (int i = 0; i < dim_; ++i) block_[static_cast<std::size_t>(i)] = topology_.block_of(i);
     }
   }
 
@@ -421,32 +433,56 @@ private:
   double lower_bound2(int n, const double* q) const {
     const double* lo = box(n);
     const double* hi = lo + dim_;
+    if (!blocks_.empty()) [[unlikely]]
+      return block_sum_lower_bound2(lo, hi, q);
     double sum = 0.0;
     // Real and angle coordinates in one branch-free pass (it vectorises for a fixed Dim): the
     // direct gap max(lo - q, q - hi, 0), and for an angle the gap through the wrap,
     // min(q + 2 pi - hi, lo + 2 pi - q) (infinite for a real coordinate); the smaller one.
     constexpr int fixed = Dim;
     const int n_coords = Dim == Eigen::Dynamic ? dim_ : fixed;
-    for (int i = 0; i < n_coords; ++i) {
-      const auto u = static_cast<std::size_t>(i);
-      const double direct = std::max(std::max(lo[i] - q[i], q[i] - hi[i]), 0.0);
-      const double wrapped = std::min(q[i] + period_[u] - hi[i], lo[i] + period_[u] - q[i]);
-      const double g = std::max(std::min(direct, wrapped) - slack_[u], 0.0);
-      sum += w2_[u] * g * g;
-    }
+    for (int i = 0; i < n_coords; ++i) sum += coordinate_bound2(lo, hi, q, i);
     if constexpr (detail::may_hold_quaternion<Point>)
-    for (const Weighted& c : quaternions_) {
-      double plus = 0.0, minus = 0.0;  // squared distances of q and of -q to the 4-D box
-      for (int k = c.index; k < c.index + 4; ++k) {
-        const double gp = std::max({lo[k] - q[k], q[k] - hi[k], 0.0});
-        const double gm = std::max({lo[k] + q[k], -q[k] - hi[k], 0.0});
-        plus += gp * gp;
-        minus += gm * gm;
-      }
-      const double theta = 2.0 * std::sqrt(std::min(plus, minus)) - quaternion_slack;
-      if (theta > 0) sum += c.w2 * theta * theta;
-    }
+    for (const Weighted& c : quaternions_) sum += quaternion_bound2(lo, hi, q, c);
     return sum;
+  }
+
+  // (w_i g_i)^2 for the gap g_i of a real or angle coordinate i to [lo_i, hi_i] (0 for the
+  // coordinates of a quaternion block, whose w2_ is 0): the direct gap max(lo - q, q - hi, 0),
+  // and for an angle the gap through the wrap, min(q + 2 pi - hi, lo + 2 pi - q) (infinite for a
+  // real coordinate); the smaller one. Branch-free, so that the loop over a fixed Dim vectorises.
+  KINOPLAN_ALWAYS_INLINE double coordinate_bound2(const double* lo, const double* hi, const double* q, int i) const {
+    const auto u = static_cast<std::size_t>(i);
+    const double direct = std::max(std::max(lo[i] - q[i], q[i] - hi[i]), 0.0);
+    const double wrapped = std::min(q[i] + period_[u] - hi[i], lo[i] + period_[u] - q[i]);
+    const double g = std::max(std::min(direct, wrapped) - slack_[u], 0.0);
+    return w2_[u] * g * g;
+  }
+
+  // (w theta)^2 for the lower bound theta of the rotation angle from the quaternion block c of q
+  // to the 4-D box.
+  double quaternion_bound2(const double* lo, const double* hi, const double* q, const Weighted& c) const {
+    double plus = 0.0, minus = 0.0;  // squared distances of q and of -q to the 4-D box
+    for (int k = c.index; k < c.index + 4; ++k) {
+      const double gp = std::max({lo[k] - q[k], q[k] - hi[k], 0.0});
+      const double gm = std::max({lo[k] + q[k], -q[k] - hi[k], 0.0});
+      plus += gp * gp;
+      minus += gm * gm;
+    }
+    const double theta = 2.0 * std::sqrt(std::min(plus, minus)) - quaternion_slack;
+    return theta > 0 ? c.w2 * theta * theta : 0.0;
+  }
+
+  // MetricCombination::block_sum: (sum over blocks of sqrt(the block's squared bound))^2.
+  double block_sum_lower_bound2(const double* lo, const double* hi, const double* q) const {
+    std::array<double, max_dim> part{};
+    for (int i = 0; i < dim_; ++i) part[static_cast<std::size_t>(block_[static_cast<std::size_t>(i)])] += coordinate_bound2(lo, hi, q, i);
+    if constexpr (detail::may_hold_quaternion<Point>)
+    for (const Weighted& c : quaternions_)
+      part[static_cast<std::size_t>(block_[static_cast<std::size_t>(c.index)])] += quaternion_bound2(lo, hi, q, c);
+    double total = 0.0;
+    for (std::size_t b = 0; b < blocks_.size(); ++b) total += std::sqrt(part[b]);
+    return total * total;
   }
 
   /// Appends a key to the coordinate-major key block of a leaf, growing its capacity if full.
@@ -471,49 +507,70 @@ private:
   /// for the rotation angle of a quaternion block.
   template <class D, class Visitor>
   void scan_leaf(const Leaf& leaf, const double* q, const Eigen::MatrixBase<D>& x, Visitor& v) const {
-    constexpr int batch = 32;
     const int count = static_cast<int>(leaf.ids.size());
     const std::size_t stride = static_cast<std::size_t>(leaf.capacity);
     for (int base = 0; base < count; base += batch) {
       const int m = std::min(batch, count - base);
       double sum[batch] = {};
-      for (const Weighted& c : reals_) {
-        const double* col = leaf.keys.data() + static_cast<std::size_t>(c.index) * stride + base;
-        const double qi = q[c.index];
-        for (int j = 0; j < m; ++j) {
-          const double d = col[j] - qi;
-          sum[j] += c.w2 * d * d;
+      const double* keys = leaf.keys.data() + base;
+      if (blocks_.empty()) [[likely]] {
+        add_point_bounds2(reals_, angles_, quaternions_, keys, stride, q, m, sum);
+      } else {
+        // block_sum: each block's squared bound, square-rooted and summed, then squared.
+        double total[batch] = {};
+        for (const Coordinates& block : blocks_) {
+          double part[batch] = {};
+          add_point_bounds2(block.reals, block.angles, block.quaternions, keys, stride, q, m, part);
+          for (int j = 0; j < m; ++j) total[j] += std::sqrt(part[j]);
         }
-      }
-      for (const Weighted& c : angles_) {
-        const double* col = leaf.keys.data() + static_cast<std::size_t>(c.index) * stride + base;
-        const double qi = q[c.index];
-        for (int j = 0; j < m; ++j) {
-          const double e = std::abs(col[j] - qi);
-          const double d = std::max(std::min(e, 2.0 * pi - e) - angle_slack, 0.0);
-          sum[j] += c.w2 * d * d;
-        }
-      }
-      if constexpr (detail::may_hold_quaternion<Point>)
-      for (const Weighted& c : quaternions_) {
-        double plus[batch] = {}, minus[batch] = {};
-        for (int k = c.index; k < c.index + 4; ++k) {
-          const double* col = leaf.keys.data() + static_cast<std::size_t>(k) * stride + base;
-          const double qk = q[k];
-          for (int j = 0; j < m; ++j) {
-            plus[j] += (col[j] - qk) * (col[j] - qk);
-            minus[j] += (col[j] + qk) * (col[j] + qk);
-          }
-        }
-        for (int j = 0; j < m; ++j) {
-          const double theta = std::max(2.0 * std::sqrt(std::min(plus[j], minus[j])) - quaternion_slack, 0.0);
-          sum[j] += c.w2 * theta * theta;
-        }
+        for (int j = 0; j < m; ++j) sum[j] = total[j] * total[j];
       }
       for (int j = 0; j < m; ++j) {
         const std::size_t slot = static_cast<std::size_t>(base + j);
         if (sum[j] * (1.0 - relative_slack) <= v.radius2() && leaf.active[slot])
           v.offer(leaf.ids[slot], topology_.distance(PointMap(leaf.coords.data() + slot * static_cast<std::size_t>(dim_), dim_), x));
+      }
+    }
+  }
+
+  // Adds to sum[j] the squared lower bound of rho over the given coordinates from q to the key in
+  // slot j (j < m) of a coordinate-major key block (`keys` at the batch's first slot, `stride`
+  // slots per coordinate).
+  static constexpr int batch = 32;
+  static void add_point_bounds2(const std::vector<Weighted>& reals, const std::vector<Weighted>& angles,
+                                const std::vector<Weighted>& quaternions, const double* keys, std::size_t stride,
+                                const double* q, int m, double* sum) {
+    for (const Weighted& c : reals) {
+      const double* col = keys + static_cast<std::size_t>(c.index) * stride;
+      const double qi = q[c.index];
+      for (int j = 0; j < m; ++j) {
+        const double d = col[j] - qi;
+        sum[j] += c.w2 * d * d;
+      }
+    }
+    for (const Weighted& c : angles) {
+      const double* col = keys + static_cast<std::size_t>(c.index) * stride;
+      const double qi = q[c.index];
+      for (int j = 0; j < m; ++j) {
+        const double e = std::abs(col[j] - qi);
+        const double d = std::max(std::min(e, 2.0 * pi - e) - angle_slack, 0.0);
+        sum[j] += c.w2 * d * d;
+      }
+    }
+    if constexpr (detail::may_hold_quaternion<Point>)
+    for (const Weighted& c : quaternions) {
+      double plus[batch] = {}, minus[batch] = {};
+      for (int k = c.index; k < c.index + 4; ++k) {
+        const double* col = keys + static_cast<std::size_t>(k) * stride;
+        const double qk = q[k];
+        for (int j = 0; j < m; ++j) {
+          plus[j] += (col[j] - qk) * (col[j] - qk);
+          minus[j] += (col[j] + qk) * (col[j] + qk);
+        }
+      }
+      for (int j = 0; j < m; ++j) {
+        const double theta = std::max(2.0 * std::sqrt(std::min(plus[j], minus[j])) - quaternion_slack, 0.0);
+        sum[j] += c.w2 * theta * theta;
       }
     }
   }
@@ -693,6 +750,13 @@ private:
   int dim_;
   int bucket_;
   std::vector<Weighted> reals_, angles_, quaternions_;  // quaternions_: index = block start
+  // MetricCombination::block_sum only (else empty): the coordinates of each block, and the
+  // block of each coordinate.
+  struct Coordinates {
+    std::vector<Weighted> reals, angles, quaternions;
+  };
+  std::vector<Coordinates> blocks_;
+  std::array<int, max_dim> block_{};
   std::vector<double> split_scale_;                     // per coordinate: weight for spreads
   // Per coordinate, for the branch-free box bound: squared weight (0 inside quaternion blocks,
   // which are bounded separately), period (2 pi for angles, infinity otherwise), slack.

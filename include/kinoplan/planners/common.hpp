@@ -127,6 +127,13 @@ struct PlannerOptions {
   /// (docs/planners.md), the curves cut the RDT's iterations on parallel parking 15-fold but cost
   /// more per iteration than they save on every scenario of the cars suite.
   bool curve_metric = false;
+  /// When true, the weighted topology metric of nearest-neighbour queries, LPM scores, SST's
+  /// radii and birrt's connection tolerance adds up the L2 distances of its blocks (runs of real
+  /// coordinates of equal weight, each angle, each quaternion) instead of taking one L2 norm over
+  /// all coordinates: OMPL's compound-space distance, for a comparison with OMPL's planners on
+  /// the same metric (MetricCombination::block_sum; kinoplan-bench plan --ompl-metric). Not with
+  /// curve_metric.
+  bool block_sum_metric = false;
   /// With a curve metric: the nearest point of the swath under the curve is sought among this
   /// many nearest under the topology metric (approximate); 0 = exact (KdTree::nearest_dominating).
   int curve_candidates = 0;
@@ -199,6 +206,8 @@ struct PlannerOptions {
       check::fail(where, "goal_steer must lie in [0, 1], got " + check::format_number(goal_steer));
     if (swath_stride < 0)
       check::fail(where, "swath_stride must be non-negative (0: automatic), got " + std::to_string(swath_stride));
+    if (curve_metric && block_sum_metric)
+      check::fail(where, "curve_metric and block_sum_metric exclude each other (the curve costs bound the L2 metric)");
     if (curve_candidates < 0)
       check::fail(where, "curve_candidates must be non-negative (0: exact nearest), got " +
                              std::to_string(curve_candidates));
@@ -227,6 +236,12 @@ struct PlannerOptions {
       check::fail(where, "local_planner is not a LocalPlanner value");
   }
 };
+
+/// The system's topology measured as the options say (PlannerOptions::block_sum_metric).
+inline Topology metric_topology(Topology topology, const PlannerOptions& options) {
+  topology.set_combination(options.block_sum_metric ? MetricCombination::block_sum : MetricCombination::euclidean);
+  return topology;
+}
 
 /// Counters of one planner run.
 struct PlannerStats {

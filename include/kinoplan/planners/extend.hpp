@@ -158,9 +158,9 @@ public:
   TreeExtender(const S& sys, const Checker& checker, const State& root, const PlannerOptions& options,
                RandomSampler<State>& random, PlannerStats& stats, RdtMetric<State> metric, std::vector<Action> fixed,
                int steps, int per_extension, int swath_stride)
-      : sys_(sys), checker_(checker), options_(options), random_(random), stats_(stats), topology_(sys.topology()),
+      : sys_(sys), checker_(checker), options_(options), random_(random), stats_(stats), topology_(metric_topology(sys.topology(), options)),
         metric_(std::move(metric)),
-        tree_(sys.topology(), root, zero_vector<Action>(sys.action_dim()), options.step, swath_stride) {
+        tree_(topology_, root, zero_vector<Action>(sys.action_dim()), options.step, swath_stride) {
     add_model(std::move(fixed), steps, per_extension);
   }
 

@@ -123,12 +123,12 @@ RdtMetric<typename S::State> rdt_metric(const S& sys, const PlannerOptions& opti
   using State = typename S::State;
   if constexpr (std::is_same_v<S, systems::SimpleCar>) {
     if (options.curve_metric && sys.parameters().speeds != systems::CarSpeeds::tricycle)
-      return with_candidates(RdtMetric<State>(sys.topology(), CarSteering(sys, "rdt"), reversed), options);
+      return with_candidates(RdtMetric<State>(metric_topology(sys.topology(), options), CarSteering(sys, "rdt"), reversed), options);
   } else if constexpr (std::is_same_v<S, systems::DifferentialDrive>) {
     if (options.curve_metric && sys.parameters().form == systems::DriveForm::wheels)
-      return with_candidates(RdtMetric<State>(sys.topology(), DriveSteering(sys, "rdt"), reversed), options);
+      return with_candidates(RdtMetric<State>(metric_topology(sys.topology(), options), DriveSteering(sys, "rdt"), reversed), options);
   }
-  return RdtMetric<State>(sys.topology());
+  return RdtMetric<State>(metric_topology(sys.topology(), options));
 }
 
 }  // namespace kinoplan::planners

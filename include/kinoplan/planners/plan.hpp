@@ -72,6 +72,7 @@ inline const std::vector<PlannerOptionField>& planner_option_fields() {
       {"swath_stride", &O::swath_stride},
       {"curve_metric", &O::curve_metric},
       {"curve_candidates", &O::curve_candidates},
+      {"block_sum_metric", &O::block_sum_metric},
       {"goal_steer", &O::goal_steer},
       {"progress_interval", &O::progress_interval},
       {"selection_radius", &O::selection_radius},

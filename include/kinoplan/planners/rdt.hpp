@@ -392,7 +392,7 @@ public:
   BiRdtRun(const S& sys, const Checker& checker, const State& x0, const Goal& goal,
            const collision::StateBounds& sample_bounds, const PlannerOptions& options)
       : sys_(sys), reversed_(sys), checker_(checker), goal_(goal), options_(options), clock_(options_),
-        topology_(sys.topology()), sampling_(sample_topology(sys.topology(), sample_bounds, where)),
+        topology_(metric_topology(sys.topology(), options)), sampling_(sample_topology(sys.topology(), sample_bounds, where)),
         sampler_(sampling_, options.seed),
         forward_(make_extender(sys, checker, x0, options_, sampler_, stats_, rdt_metric(sys, options_, false), false,
                                where)),

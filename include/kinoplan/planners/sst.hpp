@@ -96,8 +96,8 @@ public:
   SstRun(const S& sys, const Checker& checker, const State& start, const Goal& goal,
          const collision::StateBounds& sample_bounds, const PlannerOptions& options)
       : sys_(sys), checker_(checker), goal_(goal), options_(options), start_time_(Clock::now()),
-        sampler_(sample_topology(sys.topology(), sample_bounds, where), options.seed), nodes_kd_(sys.topology()),
-        witness_kd_(sys.topology()) {
+        sampler_(sample_topology(sys.topology(), sample_bounds, where), options.seed), nodes_kd_(metric_topology(sys.topology(), options)),
+        witness_kd_(metric_topology(sys.topology(), options)) {
     require_random_controls(sys.action_set(), where);
     max_steps_ = options.primitive_steps();
     path_.assign(static_cast<std::size_t>(max_steps_ + 1), zero_vector<State>(sys.state_dim()));

@@ -91,7 +91,7 @@ public:
       : where_(where), sys_(sys), checker_(checker), goal_(goal), options_(options),
         steering_(make_steering(sys, where)), start_time_(Clock::now()), start_(start),
         sampler_(sample_topology(sys.topology(), sample_bounds, where), options.seed),
-        nn_(sys.topology()) {}
+        nn_(metric_topology(sys.topology(), options)) {}
 
 protected:
   double elapsed() const { return std::chrono::duration<double>(Clock::now() - start_time_).count(); }
