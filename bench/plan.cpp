@@ -39,10 +39,10 @@
 #include <map>
 #include <optional>
 #include <random>
-#include <tuple>
 #include <sstream>
 #include <string>
 #include <string_view>
+#include <tuple>
 #include <type_traits>
 #include <utility>
 #include <variant>
