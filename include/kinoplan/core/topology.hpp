@@ -195,18 +195,9 @@ public:
     double sum = 0.0;
     for (int i = 0; i < dim(); ++i) {
       const Coordinate& c = coordinates_[static_cast<std::size_t>(i)];
-      double d;
-      if (c.kind == CoordinateKind::angle) {
-        d = wrap_angle(b(i) - a(i));
-      } else if (c.kind == CoordinateKind::quaternion && c.block_start == i) {
-        d = 0.0;
-        if constexpr (detail::may_hold_quaternion<A>)
-          d = quaternion_angle(detail::load4(a, i), detail::load4(b, i));
-        i += 3;
-      } else {
-        d = b(i) - a(i);
-      }
+      const double d = coordinate_difference(a, b, c.kind, i);
       sum += c.weight * c.weight * d * d;
+      if (c.kind == CoordinateKind::quaternion) i += 3;  // the block's other three coordinates
     }
     return std::sqrt(sum);
   }
@@ -260,7 +251,7 @@ public:
 
 private:
   // d_i of coordinate i (the rotation angle at the first coordinate of a quaternion block, whose
-  // other three coordinates the caller skips).
+  // other three coordinates the callers skip): one definition for both combinations.
   template <class A, class B>
   KINOPLAN_ALWAYS_INLINE static double coordinate_difference(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b,
                                                              CoordinateKind kind, int i) {
