@@ -125,12 +125,11 @@ class EstRun {
 public:
   using State = typename S::State;
   using Action = typename S::Action;
-  using Clock = std::chrono::steady_clock;
   static constexpr const char* where = "est";
 
   EstRun(const S& sys, const Checker& checker, const State& start, const Goal& goal,
          const collision::StateBounds& sample_bounds, const PlannerOptions& options)
-      : sys_(sys), checker_(checker), goal_(goal), options_(options), start_time_(Clock::now()),
+      : sys_(sys), checker_(checker), goal_(goal), options_(options), clock_(options_),
         sampler_(sample_topology(sys.topology(), sample_bounds, where), options.seed) {
     require_random_controls(sys.action_set(), where);
     choose_projection(sample_topology(sys.topology(), sample_bounds, where));
@@ -148,21 +147,8 @@ public:
     bool done = goal_.contains(nodes_[0].state) && try_solution(0, result);
     std::string why = done ? "goal reached" : "";
     while (!done) {
-      if (stats_.iterations >= options_.max_iterations) {
-        why = "iteration limit";
-        break;
-      }
-      if (options_.cancel && options_.cancel->load(std::memory_order_relaxed)) {
-        why = "cancelled";
-        break;
-      }
-      const double now = std::chrono::duration<double>(Clock::now() - start_time_).count();
-      if (now >= options_.time_limit) {
-        why = "time limit";
-        break;
-      }
-      progress_.report(now, stats_.iterations, static_cast<std::uint64_t>(nodes_.size()),
-                       std::numeric_limits<double>::infinity(), best_distance_);
+      why = clock_.stop_reason(stats_, static_cast<std::uint64_t>(nodes_.size()), best_distance_);
+      if (!why.empty()) break;
       ++stats_.iterations;
       const int v = extend(select());
       if (v >= 0 && reached_goal_) {
@@ -179,12 +165,7 @@ public:
         [&](int v) { return nodes_[static_cast<std::size_t>(v)].parent; },
         [&](int v) -> const Action& { return nodes_[static_cast<std::size_t>(v)].action; },
         [&](int v) { return nodes_[static_cast<std::size_t>(v)].steps; });
-    stats_.time = std::chrono::duration<double>(Clock::now() - start_time_).count();
-    result.stats = stats_;
-    result.time = stats_.time;
-    progress_.finish(stats_.time, stats_.iterations, stats_.nodes,
-                     result.exact ? result.cost : std::numeric_limits<double>::infinity(),
-                     result.solved ? result.goal_distance : best_distance_);
+    clock_.finish(result, stats_, best_distance_);
     return result;
   }
 
@@ -306,7 +287,7 @@ private:
   std::vector<std::pair<Action, int>> edges_to(int v) const { return node_edges(nodes_, v); }  // verify.hpp
 
   bool try_solution(int v, PlanResult<S>& result) {
-    return accept_solution(sys_, checker_, goal_, nodes_[0].state, edges_to(v), options_.step, result, start_time_,
+    return accept_solution(sys_, checker_, goal_, nodes_[0].state, edges_to(v), options_.step, result, clock_.start(),
                            options_, stats_);
   }
 
@@ -319,7 +300,7 @@ private:
   const Checker& checker_;
   const Goal& goal_;
   PlannerOptions options_;
-  Clock::time_point start_time_;
+  RunClock<S> clock_;  // rdt.hpp
   RandomSampler<State> sampler_;
   std::array<int, 3> projection_{};
   std::array<double, 3> origin_{};
@@ -335,7 +316,6 @@ private:
   bool reached_goal_ = false;
   double best_distance_ = std::numeric_limits<double>::infinity();
   PlannerStats stats_;
-  ProgressReporter progress_{options_};
 };
 
 }  // namespace detail

@@ -59,7 +59,6 @@ class PotentialRun {
 public:
   using State = typename S::State;
   using Action = typename S::Action;
-  using Clock = std::chrono::steady_clock;
   static constexpr const char* where = "potential";
   /// Random primitives per walk, and walks per local minimum before backtracking.
   static constexpr int walk_length = 10;
@@ -67,7 +66,7 @@ public:
 
   PotentialRun(const S& sys, const Checker& checker, const State& start, const Goal& goal,
                const collision::StateBounds& sample_bounds, const PlannerOptions& options)
-      : sys_(sys), checker_(checker), goal_(goal), options_(options), start_time_(Clock::now()),
+      : sys_(sys), checker_(checker), goal_(goal), options_(options), clock_(options_),
         sampler_(sample_topology(sys.topology(), sample_bounds, where), options.seed) {
     require_random_controls(sys.action_set(), where);
     candidates_ = candidate_controls<Action>(sys.action_set(), where);
@@ -98,21 +97,8 @@ public:
         if (path_.empty()) break;
         continue;
       }
-      if (stats_.iterations >= options_.max_iterations) {
-        why = "iteration limit";
-        break;
-      }
-      if (options_.cancel && options_.cancel->load(std::memory_order_relaxed)) {
-        why = "cancelled";
-        break;
-      }
-      const double now = std::chrono::duration<double>(Clock::now() - start_time_).count();
-      if (now >= options_.time_limit) {
-        why = "time limit";
-        break;
-      }
-      progress_.report(now, stats_.iterations, static_cast<std::uint64_t>(path_.size()),
-                       std::numeric_limits<double>::infinity(), best_distance_);
+      why = clock_.stop_reason(stats_, static_cast<std::uint64_t>(path_.size()), best_distance_);
+      if (!why.empty()) break;
       ++stats_.iterations;
       const double phi = goal_.distance(x);
       if (in_walk) {  // RANDOM WALK
@@ -173,12 +159,7 @@ public:
         [&](int v) { return v - 1; },
         [&](int v) -> const Action& { return path_[static_cast<std::size_t>(v)].action; },
         [&](int v) { return path_[static_cast<std::size_t>(v)].steps; });
-    stats_.time = std::chrono::duration<double>(Clock::now() - start_time_).count();
-    result.stats = stats_;
-    result.time = stats_.time;
-    progress_.finish(stats_.time, stats_.iterations, stats_.nodes,
-                     result.exact ? result.cost : std::numeric_limits<double>::infinity(),
-                     result.solved ? result.goal_distance : best_distance_);
+    clock_.finish(result, stats_, best_distance_);
     return result;
   }
 
@@ -230,7 +211,7 @@ private:
 
   bool try_solution(PlanResult<S>& result) {
     return accept_solution(sys_, checker_, goal_, path_[0].state, edges(path_.size() - 1), options_.step, result,
-                           start_time_, options_, stats_);  // verify.hpp
+                           clock_.start(), options_, stats_);  // verify.hpp
   }
 
   void approximate(PlanResult<S>& result, std::string& why) const {
@@ -252,7 +233,7 @@ private:
   const Checker& checker_;
   const Goal& goal_;
   PlannerOptions options_;
-  Clock::time_point start_time_;
+  RunClock<S> clock_;  // rdt.hpp
   RandomSampler<State> sampler_;
   std::vector<Action> candidates_;
   int steps_ = 1;
@@ -260,7 +241,6 @@ private:
   std::vector<Point> path_;
   double best_distance_ = std::numeric_limits<double>::infinity();
   PlannerStats stats_;
-  ProgressReporter progress_{options_};
 };
 
 }  // namespace detail

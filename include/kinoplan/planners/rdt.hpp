@@ -209,13 +209,15 @@ public:
   double elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
   Clock::time_point start() const { return start_; }
 
-  /// Why the loop must stop now ("" to go on); reports progress.
-  const char* stop_reason(const PlannerStats& stats, std::uint64_t nodes, double goal_distance) {
+  /// Why the loop must stop now ("" to go on); reports progress (`best_cost`: of the best
+  /// solution so far, for the anytime planners).
+  const char* stop_reason(const PlannerStats& stats, std::uint64_t nodes, double goal_distance,
+                          double best_cost = std::numeric_limits<double>::infinity()) {
     if (stats.iterations >= options_.max_iterations) return "iteration limit";
     if (options_.cancel && options_.cancel->load(std::memory_order_relaxed)) return "cancelled";
     const double now = elapsed();
     if (now >= options_.time_limit) return "time limit";
-    progress_.report(now, stats.iterations, nodes, std::numeric_limits<double>::infinity(), goal_distance);
+    progress_.report(now, stats.iterations, nodes, best_cost, goal_distance);
     return "";
   }
 

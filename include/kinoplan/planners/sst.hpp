@@ -90,12 +90,11 @@ class SstRun {
 public:
   using State = typename S::State;
   using Action = typename S::Action;
-  using Clock = std::chrono::steady_clock;
   static constexpr const char* where = "sst";
 
   SstRun(const S& sys, const Checker& checker, const State& start, const Goal& goal,
          const collision::StateBounds& sample_bounds, const PlannerOptions& options)
-      : sys_(sys), checker_(checker), goal_(goal), options_(options), start_time_(Clock::now()),
+      : sys_(sys), checker_(checker), goal_(goal), options_(options), clock_(options_),
         sampler_(sample_topology(sys.topology(), sample_bounds, where), options.seed), nodes_kd_(metric_topology(sys.topology(), options)),
         witness_kd_(metric_topology(sys.topology(), options)) {
     require_random_controls(sys.action_set(), where);
@@ -115,21 +114,9 @@ public:
     if (goal_.contains(nodes_[0].state)) try_solution(0, result);
     std::string why = result.exact && options_.stop_at_first_solution ? "goal reached" : "";
     while (why.empty()) {
-      if (stats_.iterations >= options_.max_iterations) {
-        why = "iteration limit";
-        break;
-      }
-      if (options_.cancel && options_.cancel->load(std::memory_order_relaxed)) {
-        why = "cancelled";
-        break;
-      }
-      const double now = std::chrono::duration<double>(Clock::now() - start_time_).count();
-      if (now >= options_.time_limit) {
-        why = "time limit";
-        break;
-      }
-      progress_.report(now, stats_.iterations, static_cast<std::uint64_t>(alive_), best_cost(),
-                       result.exact ? 0.0 : best_distance_);
+      why = clock_.stop_reason(stats_, static_cast<std::uint64_t>(alive_), result.exact ? 0.0 : best_distance_,
+                               best_cost());
+      if (!why.empty()) break;
       ++stats_.iterations;
       const State alpha = goal_biased_sample<State>(goal_, options_.goal_bias, sampler_).alpha;
       const int selected = best_near(alpha);
@@ -146,11 +133,7 @@ public:
     result.message = why;
     stats_.nodes = static_cast<std::uint64_t>(alive_);
     result.tree = export_tree();
-    stats_.time = std::chrono::duration<double>(Clock::now() - start_time_).count();
-    result.stats = stats_;
-    result.time = stats_.time;
-    progress_.finish(stats_.time, stats_.iterations, stats_.nodes, best_cost(),
-                     result.solved ? result.goal_distance : best_distance_);
+    clock_.finish(result, stats_, best_distance_);
     return result;
   }
 
@@ -291,7 +274,7 @@ private:
   // Section 14.3.4 step 5: node v (in X_G) becomes the solution only if its re-simulated plan is
   // valid and ends in X_G (rounding may put it just outside; then the search goes on).
   bool try_solution(int v, PlanResult<S>& result) {
-    if (!accept_solution(sys_, checker_, goal_, nodes_[0].state, edges_to(v), options_.step, result, start_time_,
+    if (!accept_solution(sys_, checker_, goal_, nodes_[0].state, edges_to(v), options_.step, result, clock_.start(),
                          options_, stats_))
       return false;
     best_steps_ = nodes_[static_cast<std::size_t>(v)].cost;
@@ -334,7 +317,7 @@ private:
   const Checker& checker_;
   const Goal& goal_;
   PlannerOptions options_;
-  Clock::time_point start_time_;
+  RunClock<S> clock_;  // rdt.hpp
   RandomSampler<State> sampler_;
   nn::KdTree<State::RowsAtCompileTime> nodes_kd_;    // all nodes; inactive ones deactivated
   nn::KdTree<State::RowsAtCompileTime> witness_kd_;  // the witness set S
@@ -349,7 +332,6 @@ private:
   std::int64_t best_steps_ = std::numeric_limits<std::int64_t>::max();  // of the best solution
   double best_distance_ = std::numeric_limits<double>::infinity();
   PlannerStats stats_;
-  ProgressReporter progress_{options_};
 };
 
 }  // namespace detail
