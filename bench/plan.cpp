@@ -93,9 +93,10 @@ options:
                     primitive_duration, step and goal_bias; recorded in the outputs
   --anytime         the anytime planners (ours: sst, rrt*-steer; OMPL: SST, minimizing the plan
                     duration) run for the whole time limit and their cost over time is recorded;
-                    per scenario: OMPL SST's median final cost C and the median time each of our
-                    anytime planners needs to reach a cost <= C; the other planners still stop at
-                    their first solution
+                    per scenario: the cost C half of OMPL SST's runs reach (the ceil(N/2)-th
+                    smallest final cost, no solution counting as infinite) and the time by which
+                    half of each planner's runs have reached a cost <= C; the other planners still
+                    stop at their first solution
   --sst-radii A,B   SST's selection radius delta_BN = A and pruning radius delta_s = B for both
                     ours and OMPL's (default: each side's own, 0.2 and 0.1 on both)
   --ompl-metric M   compound (default): OMPL's own distance, the weighted sum of its subspaces'
@@ -869,36 +870,41 @@ std::vector<Ratio> ratios(const std::vector<ScenarioInfo>& scenarios, const std:
   return out;
 }
 
-// --anytime: per scenario, OMPL SST's median final cost C and, for each of our anytime planners,
-// when its best cost first reaches C.
+// --anytime: per scenario, the cost C that half of OMPL SST's runs reach within the time limit
+// and, for OMPL SST and each of our anytime planners, the time by which half of the runs have
+// reached C (half_of_runs).
 struct AnytimePlanner {
   std::string planner;
   int runs = 0;
-  int reached = 0;                   // runs whose cost fell to <= C
-  double median_time_to_reach = nan;  // over all runs, a run that never reaches C counting +inf
-  double median_final_cost = nan;     // over the successful runs
-  double ratio = nan;                 // OMPL SST's median time to reach C / ours
+  int reached = 0;                 // runs whose cost fell to <= C
+  double time_to_reach = nan;      // half_of_runs of the runs' times to C
+  double median_final_cost = nan;  // over the successful runs
+  double ratio = nan;              // OMPL SST's time to reach C / ours
 };
 struct AnytimeSummary {
   std::string scenario;
   int ompl_runs = 0, ompl_successes = 0;
-  double ompl_median_final_cost = nan;  // C
-  double ompl_median_time_to_reach = nan;
+  double ompl_reference_cost = nan;  // C
+  double ompl_time_to_reach = nan;
   std::vector<AnytimePlanner> planners;
 };
+// The statistic, for the outputs.
+const std::string anytime_statistic =
+    "C = the ceil(N/2)-th smallest final cost of OMPL SST's N runs (a run without a solution counts as "
+    "infinite cost): the cost half of its runs reach; time to C = the ceil(N/2)-th smallest of the runs' first "
+    "times with a best cost <= C (never: infinite): when half of the runs have reached C";
 // How OMPL's cost over time is known: within each run (see ObservedSST).
 const std::string ompl_cost_source =
     "within each run: the intermediate-solution callback, and SST's best cost read once per iteration";
 
-// The median of values that may be +infinity (a run that never reaches C): +infinity when the
-// middle falls on one.
-double median_with_infinity(std::vector<double> v) {
+// The ceil(N/2)-th smallest of N values that may be +infinity (a run without a solution, or one
+// that never reaches C): the value half of the runs attain. The median for odd N; for even N the
+// lower of the two middle values, not their mean: with the mean, OMPL SST's own time to its C
+// would be infinite whenever its two middle costs differ (only N/2 runs end at or below it).
+double half_of_runs(std::vector<double> v) {
   if (v.empty()) return nan;
   std::sort(v.begin(), v.end());
-  const std::size_t mid = v.size() / 2;
-  if (v.size() % 2 == 1) return v[mid];
-  if (std::isinf(v[mid])) return v[mid];
-  return 0.5 * (v[mid - 1] + v[mid]);
+  return v[(v.size() - 1) / 2];
 }
 
 // The first time the run's best cost is <= C (costs are sums of Delta t: exact up to rounding);
@@ -921,12 +927,12 @@ std::vector<AnytimeSummary> anytime_summaries(const std::vector<ScenarioInfo>& s
     for (const RunRecord& r : runs)
       if (r.scenario == info.name && r.planner == "ompl:SST" && r.applicable) {
         ++a.ompl_runs;
-        if (r.success) ompl_costs.push_back(r.cost);
+        a.ompl_successes += r.success;
+        ompl_costs.push_back(r.success ? r.cost : std::numeric_limits<double>::infinity());
       }
     if (a.ompl_runs == 0) continue;  // OMPL SST not run or not applicable here
-    a.ompl_successes = static_cast<int>(ompl_costs.size());
-    a.ompl_median_final_cost = quantile(ompl_costs, 0.5);
-    const double c = a.ompl_median_final_cost;
+    a.ompl_reference_cost = half_of_runs(ompl_costs);
+    const double c = a.ompl_reference_cost;
     auto reach_times = [&](const std::string& planner, int& count, int& reached) {
       std::vector<double> times;
       for (const RunRecord& r : runs)
@@ -935,21 +941,21 @@ std::vector<AnytimeSummary> anytime_summaries(const std::vector<ScenarioInfo>& s
           times.push_back(std::isfinite(c) ? time_to_reach(r, c) : std::numeric_limits<double>::infinity());
           reached += std::isfinite(times.back());
         }
-      return median_with_infinity(times);
+      return half_of_runs(times);
     };
     int ompl_count = 0, ompl_reached = 0;
-    a.ompl_median_time_to_reach = reach_times("ompl:SST", ompl_count, ompl_reached);
+    a.ompl_time_to_reach = reach_times("ompl:SST", ompl_count, ompl_reached);
     for (const std::string& p : planner_list) {
       if (p.rfind("ompl:", 0) == 0 || !is_anytime_planner(p)) continue;
       AnytimePlanner ap;
       ap.planner = p;
-      ap.median_time_to_reach = reach_times(p, ap.runs, ap.reached);
+      ap.time_to_reach = reach_times(p, ap.runs, ap.reached);
       if (ap.runs == 0) continue;  // not applicable to this system
       std::vector<double> costs;
       for (const RunRecord& r : runs)
         if (r.scenario == info.name && r.planner == p && r.success) costs.push_back(r.cost);
       ap.median_final_cost = quantile(costs, 0.5);
-      ap.ratio = a.ompl_median_time_to_reach / ap.median_time_to_reach;  // inf / inf: nan, "-"
+      ap.ratio = a.ompl_time_to_reach / ap.time_to_reach;  // inf / inf: nan, "-"
       a.planners.push_back(ap);
     }
     out.push_back(a);
@@ -960,15 +966,15 @@ std::vector<AnytimeSummary> anytime_summaries(const std::vector<ScenarioInfo>& s
 std::string anytime_table(const std::vector<AnytimeSummary>& summaries) {
   std::ostringstream o;
   auto time_or_never = [](double t) { return std::isinf(t) ? std::string("never") : time_text(t); };
-  o << "\n| scenario | OMPL SST median final cost C (successes) | OMPL SST median time to C | planner | median time "
+  o << "\n| scenario | OMPL SST cost C reached by half its runs (successes) | OMPL SST time to C | planner | time "
        "to C (runs reaching C) | median final cost | OMPL time / ours |\n|---|---|---|---|---|---|---|\n";
   for (const AnytimeSummary& a : summaries) {
-    const std::string head = "| " + a.scenario + " | " + fixed(a.ompl_median_final_cost, 2) + " (" +
+    const std::string head = "| " + a.scenario + " | " + fixed(a.ompl_reference_cost, 2) + " (" +
                              std::to_string(a.ompl_successes) + "/" + std::to_string(a.ompl_runs) + ") | " +
-                             time_or_never(a.ompl_median_time_to_reach) + " | ";
+                             time_or_never(a.ompl_time_to_reach) + " | ";
     if (a.planners.empty()) o << head << "- | | | |\n";
     for (const AnytimePlanner& p : a.planners)
-      o << head << p.planner << " | " << time_or_never(p.median_time_to_reach) << " (" << p.reached << "/" << p.runs
+      o << head << p.planner << " | " << time_or_never(p.time_to_reach) << " (" << p.reached << "/" << p.runs
         << ") | " << fixed(p.median_final_cost, 2) << " | "
         << (std::isfinite(p.ratio) ? fixed(p.ratio, p.ratio < 10 ? 2 : 1) + "x" : (std::isinf(p.ratio) ? "inf" : "-"))
         << " |\n";
@@ -1085,19 +1091,21 @@ void write_json(const std::filesystem::path& path, const std::vector<ScenarioInf
   }
   out << "  ]";
   if (anytime_mode) {
-    // Times to reach C: null when the median run never reaches it (see runs_reached).
+    // C and the times to reach it: null when infinite (half of the runs never reach it; see
+    // runs_reached).
     out << ",\n  \"anytime\": {\"ompl_cost_source\": " << json_string(ompl_cost_source)
+        << ", \"statistic\": " << json_string(anytime_statistic)
         << ", \"cost\": \"plan duration (s); OMPL SST minimizes it too (Delta t per motion)\", \"scenarios\": [\n";
     for (std::size_t i = 0; i < anytime.size(); ++i) {
       const AnytimeSummary& a = anytime[i];
       out << "    {\"scenario\": " << json_string(a.scenario) << ", \"ompl_sst_runs\": " << a.ompl_runs
           << ", \"ompl_sst_successes\": " << a.ompl_successes
-          << ", \"ompl_sst_median_final_cost\": " << json_number(a.ompl_median_final_cost)
-          << ", \"ompl_sst_median_time_to_reach\": " << json_number(a.ompl_median_time_to_reach) << ", \"planners\": [";
+          << ", \"ompl_sst_reference_cost\": " << json_number(a.ompl_reference_cost)
+          << ", \"ompl_sst_time_to_reach\": " << json_number(a.ompl_time_to_reach) << ", \"planners\": [";
       for (std::size_t k = 0; k < a.planners.size(); ++k) {
         const AnytimePlanner& p = a.planners[k];
         out << (k ? ", " : "") << "{\"planner\": " << json_string(p.planner) << ", \"runs\": " << p.runs
-            << ", \"runs_reached\": " << p.reached << ", \"median_time_to_reach\": " << json_number(p.median_time_to_reach)
+            << ", \"runs_reached\": " << p.reached << ", \"time_to_reach\": " << json_number(p.time_to_reach)
             << ", \"median_final_cost\": " << json_number(p.median_final_cost)
             << ", \"ratio\": " << json_number(p.ratio) << "}";
       }
@@ -1372,8 +1380,7 @@ int run_plan_command(int argc, char** argv) {
                "OMPL controls last exactly our primitive duration)\n";
   if (anytime_mode)
     std::cout << "(--anytime: sst, rrt*-steer and OMPL SST ran for the whole time limit, cost = plan duration for "
-                 "both; C = OMPL SST's median final cost; time to C = first time the run's best cost <= C, median "
-                 "over all runs, 'never' when the median run does not reach it; OMPL's cost over time: "
+                 "both; " << anytime_statistic << "; OMPL's cost over time: "
               << ompl_cost_source << ")\n";
   try {
     for (const ScenarioInfo& info : infos)
@@ -1391,11 +1398,9 @@ int run_plan_command(int argc, char** argv) {
     if (anytime_mode)
       md << "Anytime mode (--anytime): sst, rrt*-steer and OMPL SST run for the whole time limit (the other planners "
             "stop at their first solution); OMPL SST minimizes the plan duration as ours do (Delta t per motion). "
-            "C = OMPL SST's median final cost over its successful runs; time to C = the first time a run's best "
-            "cost is <= C (ours: PlanResult::solutions, the final plan re-checked independently; OMPL: "
-         << ompl_cost_source
-         << "), median over all runs, a run that never reaches C counting as infinity; ratio = OMPL SST's median "
-            "time to C / ours.\n\n";
+         << anytime_statistic
+         << " (a run's cost over time: ours PlanResult::solutions, the final plan re-checked independently; OMPL "
+         << ompl_cost_source << "); ratio = OMPL SST's time to C / ours.\n\n";
     md << table;
   } catch (const std::exception& e) {
     std::cerr << "kinoplan-bench plan: " << e.what() << "\n";

@@ -230,13 +230,9 @@ def test_plan_bad_arguments_are_usage_errors(tmp_path):
         assert message in result.stderr, (args, result.stderr)
 
 
-def _median(values):
-    """The median of values that may be infinite (a run that never reaches the reference cost)."""
-    values = sorted(values)
-    mid = len(values) // 2
-    if len(values) % 2 == 1 or math.isinf(values[mid]):
-        return values[mid]
-    return 0.5 * (values[mid - 1] + values[mid])
+def _half_of_runs(values):
+    """The ceil(N/2)-th smallest of N values that may be infinite: what half of the runs attain."""
+    return sorted(values)[(len(values) - 1) // 2]
 
 
 def test_plan_anytime_records_cost_over_time_and_compares_with_ompl_sst(tmp_path):
@@ -247,8 +243,8 @@ def test_plan_anytime_records_cost_over_time_and_compares_with_ompl_sst(tmp_path
          "--sst-radii", "0.6,0.3", "--ompl-metric", "ours", "--out", str(out), "--quiet"],
         capture_output=True, text=True, check=True,
     )
-    assert "OMPL SST median final cost C" in result.stdout
-    assert "OMPL SST median final cost C" in (out / "summary.md").read_text()
+    assert "OMPL SST cost C reached by half its runs" in result.stdout
+    assert "OMPL SST cost C reached by half its runs" in (out / "summary.md").read_text()
     log = (out / "point_mass_polygons.log").read_text()
     assert "SST radii: selection 0.6, pruning 0.3 (both)" in log
     assert "OMPL metric: ours (Topology::distance)" in log
@@ -272,14 +268,16 @@ def test_plan_anytime_records_cost_over_time_and_compares_with_ompl_sst(tmp_path
             assert abs(costs[-1] - run["cost"]) <= 1e-9 * run["cost"], run
             assert run["first_solution_time"] == times[0]
     assert data["anytime"]["ompl_cost_source"].startswith("within each run")
+    assert data["anytime"]["statistic"].startswith("C = the ceil(N/2)-th smallest final cost")
     (summary,) = data["anytime"]["scenarios"]
     assert summary["scenario"] == "point_mass_polygons"
-    ompl_costs = [r["cost"] for r in runs if r["planner"] == "ompl:SST" and r["success"]]
-    assert summary["ompl_sst_successes"] == len(ompl_costs) and summary["ompl_sst_runs"] == 2
-    if not ompl_costs:
+    ompl_runs = [r for r in runs if r["planner"] == "ompl:SST"]
+    assert summary["ompl_sst_successes"] == sum(r["success"] for r in ompl_runs) and summary["ompl_sst_runs"] == 2
+    reference = _half_of_runs([r["cost"] if r["success"] else math.inf for r in ompl_runs])
+    if math.isinf(reference):
+        assert summary["ompl_sst_reference_cost"] is None
         return
-    reference = _median(ompl_costs)
-    assert summary["ompl_sst_median_final_cost"] == pytest.approx(reference)
+    assert summary["ompl_sst_reference_cost"] == pytest.approx(reference)
 
     def reach(run):
         if not run["success"]:
@@ -291,14 +289,16 @@ def test_plan_anytime_records_cost_over_time_and_compares_with_ompl_sst(tmp_path
     our_times = [reach(r) for r in runs if r["planner"] == "sst"]
     ompl_times = [reach(r) for r in runs if r["planner"] == "ompl:SST"]
     assert ours["runs_reached"] == sum(math.isfinite(t) for t in our_times)
-    for reported, expected in [(ours["median_time_to_reach"], _median(our_times)),
-                               (summary["ompl_sst_median_time_to_reach"], _median(ompl_times))]:
+    # OMPL SST reaches its own C in half of its runs by construction.
+    assert math.isfinite(_half_of_runs(ompl_times))
+    for reported, expected in [(ours["time_to_reach"], _half_of_runs(our_times)),
+                               (summary["ompl_sst_time_to_reach"], _half_of_runs(ompl_times))]:
         if math.isfinite(expected):
             assert reported == pytest.approx(expected)
         else:
             assert reported is None
-    if math.isfinite(_median(our_times)) and math.isfinite(_median(ompl_times)):
-        assert ours["ratio"] == pytest.approx(_median(ompl_times) / _median(our_times))
+    if math.isfinite(_half_of_runs(our_times)):
+        assert ours["ratio"] == pytest.approx(_half_of_runs(ompl_times) / _half_of_runs(our_times))
     log = _parse_ompl_log((out / "point_mass_polygons.log").read_text())
     for name, planner in log["planners"].items():
         names = [prop for prop, _ in planner["properties"]]
