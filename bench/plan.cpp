@@ -892,7 +892,8 @@ struct AnytimeSummary {
 const std::string anytime_statistic =
     "C = the ceil(N/2)-th smallest final cost of OMPL SST's N runs (a run without a solution counts as "
     "infinite cost): the cost half of its runs reach; time to C = the ceil(N/2)-th smallest of the runs' first "
-    "times with a best cost <= C (never: infinite): when half of the runs have reached C";
+    "times with a best cost <= C (never: infinite; C infinite: the first solution): when half of the runs have "
+    "reached C";
 // How OMPL's cost over time is known: within each run (see ObservedSST).
 const std::string ompl_cost_source =
     "within each run: the intermediate-solution callback, and SST's best cost read once per iteration";
@@ -938,7 +939,7 @@ std::vector<AnytimeSummary> anytime_summaries(const std::vector<ScenarioInfo>& s
       for (const RunRecord& r : runs)
         if (r.scenario == info.name && r.planner == planner && r.applicable) {
           ++count;
-          times.push_back(std::isfinite(c) ? time_to_reach(r, c) : std::numeric_limits<double>::infinity());
+          times.push_back(time_to_reach(r, c));  // C infinite: the first solution reaches it
           reached += std::isfinite(times.back());
         }
       return half_of_runs(times);
