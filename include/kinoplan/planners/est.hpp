@@ -43,8 +43,6 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
-#include <atomic>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <limits>

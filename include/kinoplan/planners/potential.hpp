@@ -33,8 +33,6 @@
 
 #include <Eigen/Core>
 #include <algorithm>
-#include <atomic>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <limits>
