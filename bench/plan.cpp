@@ -98,7 +98,8 @@ options:
                     half of each planner's runs have reached a cost <= C; the other planners still
                     stop at their first solution
   --sst-radii A,B   SST's selection radius delta_BN = A and pruning radius delta_s = B for both
-                    ours and OMPL's (default: each side's own, 0.2 and 0.1 on both)
+                    ours and OMPL's (default: each side's own; ours 0.7 and 0.15, OMPL's 0.2
+                    and 0.1)
   --ompl-metric M   compound (default): OMPL's own distance, the weighted sum of its subspaces'
                     distances (|d(p, v)| + rotation angle + |d omega|); ours: our Topology::distance,
                     the L2 combination of every weighted coordinate, on OMPL's side too
@@ -698,7 +699,8 @@ std::string setup_text(const ScenarioInfo& info) {
     << "goal bias " << info.setup.goal_bias << " (both)\n"
     << "SST radii: "
     << (sst_radii ? "selection " + json_number(sst_radii->first) + ", pruning " + json_number(sst_radii->second) + " (both)"
-                  : std::string("each side's defaults (0.2, 0.1)"))
+                  : "each side's defaults (ours " + json_number(planners::PlannerOptions{}.selection_radius) + ", " +
+                        json_number(planners::PlannerOptions{}.pruning_radius) + "; OMPL's 0.2, 0.1)")
     << "\n"
     << "OMPL metric: "
     << (ompl_metric == ompl_control::OmplMetric::ours ? "ours (Topology::distance)"

@@ -235,7 +235,8 @@ TEST_CASE("SST keeps its witnesses delta_s apart, one active representative each
       const bool is_active = std::any_of(active.begin(), active.end(), [&](const auto& a) { return a.first == reps[i]; });
       REQUIRE(is_active);
     }
-    // Inactive leaves leave the tree: every leaf of the returned tree is active.
+    // Inactive leaves leave the tree: every leaf of the returned tree is active, except the
+    // solution candidates in X_G that were not locally the best (kept, representing nothing).
     const auto& tree = result.tree;
     std::vector<int> children(tree.states.size(), 0);
     for (std::size_t v = 1; v < tree.states.size(); ++v) ++children[static_cast<std::size_t>(tree.parents[v])];
@@ -243,8 +244,44 @@ TEST_CASE("SST keeps its witnesses delta_s apart, one active representative each
       if (children[v] == 0) {
         const bool leaf_active =
             std::any_of(active.begin(), active.end(), [&](const auto& a) { return a.first == tree.states[v]; });
-        REQUIRE(leaf_active);
+        REQUIRE((leaf_active || scenario.goal.contains(tree.states[v])));
       }
+    check_tree_consistency(sys, x0, result, options.step);
+  });
+}
+
+TEST_CASE("SST keeps a better solution whose witness region has a cheaper representative outside X_G",
+          "[sst]") {
+  // X_G a box of half-width 0.2 around (18.5, 18.5) at rest, regions of delta_s = 0.5 around it:
+  // a motion into X_G nearly always lands in a region whose cheaper representative lies outside
+  // X_G. LOCALLY_BEST alone (Li et al.) would discard it; SST keeps it as a solution candidate,
+  // and each improvement must be a verified, strictly cheaper plan that re-simulates into X_G.
+  kp::io::Scenario scenario = empty_point_mass();
+  scenario.goal = kp::Goal::box(scenario.goal.center(), Eigen::VectorXd::Constant(4, 0.2), scenario.goal.topology());
+  PlannerOptions options = test_options(3);
+  options.selection_radius = 1.0;
+  options.pruning_radius = 0.5;
+  options.max_iterations = 200000;
+  with_checker(scenario, [&](const auto& sys, const auto& checker) {
+    using S = std::decay_t<decltype(sys)>;
+    const typename S::State x0 = scenario.start;
+    kp::planners::detail::SstRun<S, std::decay_t<decltype(checker)>> run(sys, checker, x0, scenario.goal,
+                                                                         scenario.bounds, options);
+    const auto result = run.run();
+    INFO(result.solutions.size() << " solutions, cost " << result.cost);
+    REQUIRE(result.exact);
+    check_plan(scenario, sys, checker, x0, result, options.step);
+    for (std::size_t k = 1; k < result.solutions.size(); ++k)
+      REQUIRE(result.solutions[k].cost < result.solutions[k - 1].cost);
+    // At least one state of the tree in X_G represents no region: it was kept although not
+    // locally the best.
+    const auto reps = run.representative_states();
+    std::size_t candidates = 0;
+    for (const auto& x : result.tree.states)
+      if (scenario.goal.contains(x) &&
+          std::none_of(reps.begin(), reps.end(), [&](const auto& r) { return r == x; }))
+        ++candidates;
+    REQUIRE(candidates >= 1);
     check_tree_consistency(sys, x0, result, options.step);
   });
 }

@@ -152,11 +152,12 @@ struct PlannerOptions {
   /// improvement) as it is found (may be empty). It must not throw.
   std::function<void(const SolutionRecord&)> on_solution;
   /// SST (sst.hpp): delta_BN > 0, the radius of the best-near selection among the active nodes
-  /// (topology metric; OMPL's default 0.2).
-  double selection_radius = 0.2;
+  /// (topology metric; OMPL's default is 0.2, ours measured on the built-in scenarios, see
+  /// docs/planners.md "SST's radii").
+  double selection_radius = 0.7;
   /// SST: delta_s > 0, the radius of the witness set's regions, within which only the node of
-  /// least cost-to-come stays active (topology metric; OMPL's default 0.1).
-  double pruning_radius = 0.1;
+  /// least cost-to-come stays active (topology metric; OMPL's default is 0.1).
+  double pruning_radius = 0.15;
   /// Anytime planners (SST, rrt*-steer): return at the first verified solution instead of
   /// improving it until the time or iteration limit.
   bool stop_at_first_solution = false;

@@ -33,12 +33,19 @@
 ///   (kept while it has children, since their trajectories run through it); an inactive leaf is
 ///   removed from the tree, and so on up while the parent becomes an inactive leaf. Removed nodes
 ///   keep their storage (ids stay stable), they just leave the tree.
-/// - Scale of the radii: OMPL's defaults (0.2, 0.1) suit unit-sized spaces; in the 20 m worlds of
-///   the built-in scenarios they leave almost every node its own witness (point_mass_polygons:
-///   ~120000 of ~250000 propagations kept after 4 s) and convergence is RRT-like; 1.0 and 0.5 keep
-///   ~20000 and converge faster (measured: best 19.6-24.7 s against 29-53 s after 4 s). delta_s
-///   must stay below the reach of one propagation from x_I, or x_I's region (whose representative
-///   x_I costs 0) swallows every child and the tree never grows.
+/// - One departure from the paper (and OMPL): a motion into X_G that costs less than the best
+///   solution is kept even when it is not locally the best, as an inactive leaf that represents no
+///   region. Otherwise a region larger than X_G whose cheaper representative lies outside X_G
+///   discards a better solution (parallel parking's X_G reaches only 0.15 in y and 0.1 rad in
+///   theta from its centre). Nothing is ever extended from a node in X_G anyway: its children
+///   cost more than the solution it gives.
+/// - Scale of the radii: OMPL's defaults (0.2, 0.1) suit unit-sized spaces; in the 12-40 m worlds
+///   of the built-in scenarios they leave almost every node its own witness and convergence is
+///   RRT-like (point_mass_polygons: ~120000 of ~250000 propagations kept after 4 s). Ours default
+///   to (0.7, 0.15), measured best over the seven benchmark scenarios (docs/planners.md "SST's
+///   radii"). delta_s must stay below the reach of one propagation from x_I, or x_I's region
+///   (whose representative x_I costs 0) swallows every child and the tree never grows; and a
+///   large delta_s costs completeness where the solution has little clearance (parallel parking).
 /// - Branch and bound: a new node whose cost-to-come is not below the best verified solution's
 ///   cost cannot lead to a better one (costs only grow along the tree) and is discarded.
 /// - Cost: the duration of the action trajectory (time from x_I), cost-to-come = sum of edge
@@ -216,29 +223,38 @@ private:
     // LOCALLY_BEST (Is_Node_Locally_the_Best_SST).
     const nn::Neighbor witness = witness_kd_.nearest(x_new);
     const bool new_witness = witness.distance > options_.pruning_radius;
+    bool locally_best = true;
     if (!new_witness) {
       const int peer = witness_rep_[static_cast<std::size_t>(witness.id)];
-      if (peer >= 0 && !(cost < nodes_[static_cast<std::size_t>(peer)].cost)) return -1;
+      locally_best = peer < 0 || cost < nodes_[static_cast<std::size_t>(peer)].cost;
     }
+    // A motion into X_G below the best cost is a better solution even when a cheaper node outside
+    // X_G represents its region (delta_s larger than X_G): it is kept as an inactive leaf that
+    // represents nothing, rather than lost as in Li et al.'s and OMPL's SST.
+    if (!locally_best && !reached_goal_) return -1;
     // The whole motion must be violation-free (the checker's valid_prefix: one clearance per
     // state, shared by the two segments meeting there).
     const int valid = detail::valid_prefix(checker_, path_.data(), kept);
     stats_.collision_checks += static_cast<std::uint64_t>(std::min(std::max(valid, 0) + 1, kept));
     if (valid < kept) return -1;
-    int region = witness.id;
-    if (new_witness) {
-      region = witness_kd_.add(x_new);
-      witness_rep_.push_back(-1);
-    }
     Node node;
     node.state = x_new;
     node.action = u;
     node.parent = from;
     node.steps = kept;
     node.cost = cost;
+    node.active = locally_best;
     const int id = add_node(node);
-    const double d = goal_.distance(x_new);
-    if (d < best_distance_) best_distance_ = d;
+    best_distance_ = std::min(best_distance_, goal_.distance(x_new));
+    if (!locally_best) {  // the solution candidate in X_G: selectable by no query, in no region
+      nodes_kd_.deactivate(id);
+      return id;
+    }
+    int region = witness.id;
+    if (new_witness) {
+      region = witness_kd_.add(x_new);
+      witness_rep_.push_back(-1);
+    }
     // PRUNE_DOMINATED (Prune_Dominated_Nodes_SST): the old representative leaves V_active;
     // inactive leaves leave the tree, up the branch.
     int peer = witness_rep_[static_cast<std::size_t>(region)];
