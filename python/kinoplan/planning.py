@@ -139,7 +139,9 @@ def plan(
             Delta t and U_d refined in the zig-zag of Figure 14.7), ``"sst"`` (Stable Sparse RRT,
             anytime), ``"est"``, ``"potential"`` (randomized potential field), and for systems
             with an exact steering function (Dubins, Reeds-Shepp, Balkcom-Mason, double
-            integrator) ``"rrt-steer"``, ``"prm-steer"``, ``"rrt*-steer"`` (anytime).
+            integrator) ``"rrt-steer"``, ``"prm-steer"``, ``"rrt*-steer"`` (anytime); for chains of
+            integrators of order 2 (the point mass) ``"lattice"`` (A* on the double-integrator
+            lattice of Section 14.4.1).
         time_limit: seconds of planning (> 0; ``None``: the scenario's own time limit, else 1 s).
         seed: the seed of the planner's random numbers; the same seed gives the same plan (unless
             the time limit cuts the run short).
@@ -159,7 +161,8 @@ def plan(
             ``goal_steer`` (in [0, 1]), ``progress_interval``; SST: ``selection_radius``, ``pruning_radius``; anytime
             planners: ``stop_at_first_solution``; steering planners: ``max_edge_duration``; EST:
             ``density_cell_size``; birrt: ``connection_tolerance``; rrt-rc:
-            ``resolution_iterations``, ``max_models``. docs/planners.md describes each.
+            ``resolution_iterations``, ``max_models``; lattice: ``lattice_search`` (0 A*, 1 Dijkstra,
+            2 breadth-first), ``max_refinements``. docs/planners.md describes each.
 
     Returns:
         A :class:`PlanResult`; true in a boolean context when the plan reaches X_G.

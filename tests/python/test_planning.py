@@ -23,6 +23,7 @@ CASES = {
     "rrt-steer": "bug_trap",
     "prm-steer": "bug_trap",
     "rrt*-steer": "bug_trap",
+    "lattice": "point_mass_polygons",
 }
 
 

@@ -178,6 +178,12 @@ struct PlannerOptions {
   /// Resolution-complete RDT: the number of discrete-time models (>= 1): model k has Delta t / 2^k
   /// (at least one step h) and, for an infinite U, a grid of 2^k + 1 values per coordinate of U.
   int max_models = 6;
+  /// Lattice search (lattice.hpp): 0 A* with the minimum-time lower bound, 1 Dijkstra,
+  /// 2 breadth-first.
+  int lattice_search = 0;
+  /// Lattice search: the times Delta t is halved when the search exhausts the lattice without a
+  /// solution (>= 0; resolution completeness, Section 14.4.1).
+  int max_refinements = 4;
 
   /// The number of integration steps in a primitive, Delta t / h.
   int primitive_steps() const { return static_cast<int>(std::llround(primitive_duration / step)); }
@@ -223,6 +229,11 @@ struct PlannerOptions {
     if (resolution_iterations == 0) check::fail(where, "resolution_iterations must be positive, got 0");
     if (max_models < 1 || max_models > 16)
       check::fail(where, "max_models must lie in [1, 16], got " + std::to_string(max_models));
+    if (lattice_search < 0 || lattice_search > 2)
+      check::fail(where, "lattice_search must be 0 (A*), 1 (Dijkstra) or 2 (breadth-first), got " +
+                             std::to_string(lattice_search));
+    if (max_refinements < 0 || max_refinements > 20)
+      check::fail(where, "max_refinements must lie in [0, 20], got " + std::to_string(max_refinements));
     if (std::isnan(max_edge_duration) || !(max_edge_duration > 0.0))
       check::fail(where, "max_edge_duration must be positive (may be +infinity), got " +
                              check::format_number(max_edge_duration));

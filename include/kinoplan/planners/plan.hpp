@@ -14,6 +14,7 @@
 ///   rrt-steer     RRT connecting exactly with a steering function (14.4.4)     steer.hpp
 ///   prm-steer     roadmap of exact steering edges, Dijkstra (14.4.4)           steer.hpp
 ///   rrt*-steer    RRT* (Karaman-Frazzoli) with exact steering, anytime          steer.hpp
+///   lattice       A* on the double-integrator lattice (14.23), Section 14.4.1   lattice.hpp
 ///
 /// A planner that does not apply to a system (a steering planner for a system without an exact
 /// BVP solver) throws kinoplan::invalid_argument saying so.
@@ -31,6 +32,7 @@
 #include "kinoplan/io/scenario.hpp"
 #include "kinoplan/planners/common.hpp"
 #include "kinoplan/planners/est.hpp"
+#include "kinoplan/planners/lattice.hpp"
 #include "kinoplan/planners/potential.hpp"
 #include "kinoplan/planners/rdt.hpp"
 #include "kinoplan/planners/sst.hpp"
@@ -41,7 +43,7 @@ namespace kinoplan::planners {
 /// The names of the planners `plan` knows, in the order of the table above.
 inline const std::vector<std::string>& planner_names() {
   static const std::vector<std::string> names = {"rrt", "rrt-random", "birrt", "rrt-rc", "sst", "est", "potential",
-                                                 "rrt-steer", "prm-steer", "rrt*-steer"};
+                                                 "rrt-steer", "prm-steer", "rrt*-steer", "lattice"};
   return names;
 }
 
@@ -83,6 +85,8 @@ inline const std::vector<PlannerOptionField>& planner_option_fields() {
       {"connection_tolerance", &O::connection_tolerance},
       {"resolution_iterations", &O::resolution_iterations},
       {"max_models", &O::max_models},
+      {"lattice_search", &O::lattice_search},
+      {"max_refinements", &O::max_refinements},
   };
   return fields;
 }
@@ -132,6 +136,7 @@ PlanResult<S> plan(std::string_view planner, const S& sys, const Checker& checke
   if (planner == "rrt*-steer") return rrt_star_steer(sys, checker, start, goal, sample_bounds, options);
   if (planner == "est") return est(sys, checker, start, goal, sample_bounds, options);
   if (planner == "potential") return potential(sys, checker, start, goal, sample_bounds, options);
+  if (planner == "lattice") return lattice(sys, checker, start, goal, sample_bounds, options);
   detail::unknown_planner("plan", planner);
 }
 

@@ -1,0 +1,311 @@
+// The double-integrator lattice of Section 14.4.1 (planners/lattice.hpp), checked against
+// mathematics: its vertices against (14.23) and a brute-force enumeration of action sequences,
+// its plan times against the analytic minimum time (bang-bang, Example 15.4) and against
+// Dijkstra's, and every plan re-simulated and re-checked independently.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "kinoplan/collision/world.hpp"
+#include "kinoplan/core/goal.hpp"
+#include "kinoplan/io/scenario.hpp"
+#include "kinoplan/planners/lattice.hpp"
+#include "kinoplan/planners/plan.hpp"
+#include "planner_test_support.hpp"
+
+using kinoplan::planners::PlannerOptions;
+using namespace planner_test;
+using Catch::Matchers::Contains;
+
+namespace {
+
+using PointMass = kp::systems::IntegratorChain<2, 2>;
+
+// The point mass of point_mass_polygons (|u_i| <= 1, speeds |v_i| <= 2 by the bounds) with the
+// world emptied and the goal a box of half-widths `position` and `speed` around `center`.
+kp::io::Scenario free_point_mass(const Eigen::Vector4d& center, double position, double speed) {
+  kp::io::Scenario scenario = kp::io::builtin_scenario("point_mass_polygons");
+  scenario.world = std::make_shared<kp::collision::World2D>();
+  Eigen::VectorXd tolerance(4);
+  tolerance << position, position, speed, speed;
+  scenario.goal = kp::Goal::box(center, tolerance, scenario.goal.topology());
+  return scenario;
+}
+
+PlannerOptions lattice_options(double dt, int search = 0) {
+  PlannerOptions options;
+  options.time_limit = 60.0;
+  options.max_iterations = 5000000;
+  options.primitive_duration = dt;
+  options.step = dt / 4.0;
+  options.lattice_search = search;
+  options.max_refinements = 0;
+  return options;
+}
+
+template <class F>
+void on_point_mass(const kp::io::Scenario& scenario, F&& f) {
+  with_checker(scenario, [&](const auto& sys, const auto& checker) {
+    using S = std::decay_t<decltype(sys)>;
+    if constexpr (std::is_same_v<S, PointMass>) f(sys, checker);
+    else FAIL("the point-mass scenario should have the fixed-size point mass");
+  });
+}
+
+// Minimum time of a rest-to-rest motion of one double integrator over distance d with |u| <= a,
+// |v| <= v_max: accelerate, cruise at v_max if there is room, brake.
+double rest_to_rest_time(double d, double a, double v_max) {
+  d = std::abs(d);
+  if (d >= v_max * v_max / a) return d / v_max + v_max / a;
+  return 2.0 * std::sqrt(d / a);
+}
+
+}  // namespace
+
+TEST_CASE("double_integrator_min_time is the bang-bang time of Example 15.4", "[lattice]") {
+  // Rest to rest over d: 2 sqrt(d / a).
+  REQUIRE(kp::planners::double_integrator_min_time(0.0, 0.0, 4.0, 0.0, 1.0) == Approx(4.0).epsilon(1e-14));
+  REQUIRE(kp::planners::double_integrator_min_time(1.0, 0.0, -8.0, 0.0, 2.0) == Approx(2.0 * std::sqrt(4.5)));
+  // Moving at v toward the origin with exactly the braking distance v^2 / (2a): time v / a.
+  REQUIRE(kp::planners::double_integrator_min_time(-2.0, 2.0, 0.0, 0.0, 1.0) == Approx(2.0).epsilon(1e-14));
+  // Against brute force: the least T over a fine grid of switch times of the two bang-bang
+  // orders (u = +a then -a, or -a then +a) that reaches (q1, v1).
+  const std::array<std::array<double, 4>, 5> cases = {{{0.3, -1.2, 2.0, 0.5}, {-1.0, 1.5, -3.0, -0.4},
+                                                       {0.0, 0.0, 0.5, 1.0}, {2.0, 0.0, 0.0, -1.0},
+                                                       {0.0, 2.0, 0.0, 2.0}}};
+  for (const auto& c : cases) {
+    const double a = 1.3, q0 = c[0], v0 = c[1], q1 = c[2], v1 = c[3];
+    const double t = kp::planners::double_integrator_min_time(q0, v0, q1, v1, a);
+    // Verify by construction: the switching time of the order the formula picks.
+    double best = std::numeric_limits<double>::infinity();
+    for (const double s : {1.0, -1.0}) {
+      // u = s a for t1, then -s a for t2: v0 + s a (t1 - t2) = v1, position reaches q1.
+      for (int k = 0; k <= 200000; ++k) {
+        const double t1 = 1e-4 * k;
+        const double t2 = t1 - (v1 - v0) / (s * a);
+        if (t2 < 0.0) continue;
+        const double vm = v0 + s * a * t1;
+        const double q = q0 + v0 * t1 + 0.5 * s * a * t1 * t1 + vm * t2 - 0.5 * s * a * t2 * t2;
+        if (std::abs(q - q1) < 2e-3) best = std::min(best, t1 + t2);
+      }
+    }
+    INFO("case " << q0 << " " << v0 << " -> " << q1 << " " << v1);
+    REQUIRE(t == Approx(best).margin(5e-3));
+  }
+}
+
+TEST_CASE("double_integrator_time_to_box is the minimum time into the box", "[lattice]") {
+  // Against brute force: double_integrator_min_time to 20001 points along each edge of the box
+  // (a motion from outside enters through the boundary), no speed bound.
+  const double a = 1.0, q_lo = 2.0, q_hi = 2.5, v_lo = -0.5, v_hi = 0.5;
+  const double inf = std::numeric_limits<double>::infinity();
+  const std::array<std::array<double, 2>, 7> starts = {
+      {{0.0, 0.0}, {-3.0, 2.0}, {5.0, 1.0}, {1.0, -2.5}, {2.2, 1.5}, {2.2, -3.0}, {1.9, 3.0}}};
+  for (const auto& x : starts) {
+    const double bound = kp::planners::double_integrator_time_to_box(x[0], x[1], q_lo, q_hi, v_lo, v_hi, a, inf);
+    double brute = inf;
+    for (int k = 0; k <= 20000; ++k) {
+      const double s = k / 20000.0;
+      const double q1 = q_lo + s * (q_hi - q_lo), v1 = v_lo + s * (v_hi - v_lo);
+      for (const auto& [qt, vt] : std::array<std::pair<double, double>, 4>{
+               {{q1, v_lo}, {q1, v_hi}, {q_lo, v1}, {q_hi, v1}}})
+        brute = std::min(brute, kp::planners::double_integrator_min_time(x[0], x[1], qt, vt, a));
+    }
+    INFO("from " << x[0] << ", " << x[1] << ": " << bound << " against " << brute);
+    REQUIRE(bound <= brute + 1e-12);
+    REQUIRE(bound >= brute - 1e-3);
+  }
+  // Inside the box: 0. A free speed: the time to reach the position interval at full
+  // acceleration with any final speed, (sqrt(s^2 + 2 a d) - s) / a; and d / v_max with a bound.
+  REQUIRE(kp::planners::double_integrator_time_to_box(2.2, 0.1, q_lo, q_hi, v_lo, v_hi, a, 2.0) == 0.0);
+  REQUIRE(kp::planners::double_integrator_time_to_box(0.0, 1.0, q_lo, q_hi, -inf, inf, a, inf) ==
+          Approx(std::sqrt(1.0 + 4.0) - 1.0).epsilon(1e-14));
+  REQUIRE(kp::planners::double_integrator_time_to_box(0.0, 0.0, 20.0, 21.0, -inf, inf, a, 2.0) == Approx(10.0));
+}
+
+TEST_CASE("The lattice's vertices are those of (14.23) and of brute-force action sequences", "[lattice]") {
+  // From x_I = (1.5, 1.5) at rest, breadth-first: 1 expansion (the root) then the 8 vertices of
+  // stage 1 make the vertices of stages 0-2. Brute force: every sequence of at most two actions
+  // of U_d = {-1, 0, 1}^2, integrated with (14.21)-(14.22) written out here.
+  const double dt = 0.5;
+  const kp::io::Scenario scenario = free_point_mass(Eigen::Vector4d(18.5, 18.5, 0.0, 0.0), 0.1, 0.1);
+  PlannerOptions options = lattice_options(dt, 2);
+  options.max_iterations = 9;
+  on_point_mass(scenario, [&](const auto& sys, const auto& checker) {
+    kp::planners::detail::LatticeRun<PointMass, std::decay_t<decltype(checker)>> run(
+        sys, checker, PointMass::State(scenario.start), scenario.goal, scenario.bounds, options);
+    const auto result = run.run();
+    REQUIRE(result.message == "iteration limit");
+    const auto vertices = run.lattice_states();
+    std::set<std::array<double, 4>> found;
+    for (const auto& [x, index] : vertices) {
+      // (14.23): q = q_1 + p (dt)^2 / 2, q' = w dt with integers p, w, and p = w mod 2 (each
+      // action adds 2 w + s to p and s to w).
+      for (int i = 0; i < 2; ++i) {
+        REQUIRE(x(i) == scenario.start(i) + index(i) * 0.5 * dt * dt);
+        REQUIRE(x(2 + i) == index(2 + i) * dt);
+        REQUIRE((index(i) - index(2 + i)) % 2 == 0);
+      }
+      found.insert({x(0), x(1), x(2), x(3)});
+    }
+    REQUIRE(found.size() == vertices.size());  // no vertex twice
+    std::set<std::array<double, 4>> expected;
+    const auto step = [&](std::array<double, 4> x, int sx, int sy) {
+      const std::array<int, 2> s = {sx, sy};
+      for (int i = 0; i < 2; ++i) {
+        x[static_cast<std::size_t>(i)] += x[static_cast<std::size_t>(2 + i)] * dt + 0.5 * s[static_cast<std::size_t>(i)] * dt * dt;
+        x[static_cast<std::size_t>(2 + i)] += s[static_cast<std::size_t>(i)] * dt;
+      }
+      return x;
+    };
+    const std::array<double, 4> x1 = {1.5, 1.5, 0.0, 0.0};
+    expected.insert(x1);
+    for (int a = -1; a <= 1; ++a)
+      for (int b = -1; b <= 1; ++b) {
+        const auto y = step(x1, a, b);
+        expected.insert(y);
+        for (int c = -1; c <= 1; ++c)
+          for (int d = -1; d <= 1; ++d) expected.insert(step(y, c, d));
+      }
+    REQUIRE(found == expected);
+    // Per axis the sequences of two actions reach (p, w) in {(0, 0), (1, 1), (2, 0), (3, 1),
+    // (4, 2)} and their mirror images, stages 0 and 1 included: 9 per axis, 81 in the plane.
+    REQUIRE(expected.size() == 81);
+  });
+}
+
+TEST_CASE("In free space the lattice's plan time approaches the minimum time as Delta t shrinks", "[lattice]") {
+  // From (1.5, 1.5) at rest to (9.3, 5.1) at rest (goal box: 0.01 in position and speed, so the
+  // last edge is the connection to the centre). The minimum time is the larger of the two axes'
+  // rest-to-rest times (the shorter axis can always take longer): 7.8 at a = 1, v_max = 2 takes
+  // 7.8 / 2 + 2 = 5.9 s.
+  const kp::io::Scenario scenario = free_point_mass(Eigen::Vector4d(9.3, 5.1, 0.0, 0.0), 0.01, 0.01);
+  const double optimum = std::max(rest_to_rest_time(7.8, 1.0, 2.0), rest_to_rest_time(3.6, 1.0, 2.0));
+  REQUIRE(optimum == Approx(5.9).epsilon(1e-14));
+  std::vector<double> times;
+  on_point_mass(scenario, [&](const auto& sys, const auto& checker) {
+    for (const double dt : {1.0, 0.5, 0.25}) {
+      const PlannerOptions options = lattice_options(dt);
+      const auto result = kp::planners::lattice(sys, checker, PointMass::State(scenario.start), scenario.goal,
+                                                scenario.bounds, options);
+      INFO("Delta t " << dt << ": " << result.message << ", cost " << result.cost << ", "
+                      << result.stats.iterations << " expansions");
+      REQUIRE(result.exact);
+      check_plan(scenario, sys, checker, PointMass::State(scenario.start), result, options.step, false);
+      // Never faster than the optimum into the box (which is at most its speed tolerance of
+      // time below the optimum to the centre).
+      REQUIRE(result.cost >= optimum - 0.02);
+      // And slower by at most 3 Delta t: the lattice follows the x axis's bang-bang profile
+      // (accelerating for 2 / Delta t stages, cruising, braking; the y axis has time to spare)
+      // up to one cruising stage of rounding, then at most 2 Delta t of connection.
+      REQUIRE(result.cost - optimum <= 3.0 * dt + 1e-9);
+      times.push_back(result.cost);
+      WARN("lattice, Delta t = " << dt << ": plan time " << result.cost << ", ratio to the minimum "
+                                 << result.cost / optimum << ", " << result.stats.iterations << " expansions");
+    }
+  });
+  // Each halving of Delta t keeps the coarser lattice's vertices (14.23: the unit ½ a dt^2 is
+  // divided by 4 and the speed unit by 2), so the plan time never grows; and it converges.
+  REQUIRE(times[1] <= times[0] + 1e-9);
+  REQUIRE(times[2] <= times[1] + 1e-9);
+}
+
+TEST_CASE("A* on the lattice returns Dijkstra's plan time; breadth-first is never faster", "[lattice]") {
+  const kp::io::Scenario scenario = kp::io::builtin_scenario("point_mass_polygons");
+  on_point_mass(scenario, [&](const auto& sys, const auto& checker) {
+    std::array<double, 3> cost{};
+    std::array<std::uint64_t, 3> expansions{};
+    for (int search = 0; search < 3; ++search) {
+      const PlannerOptions options = lattice_options(0.5, search);
+      const auto result = kp::planners::lattice(sys, checker, PointMass::State(scenario.start), scenario.goal,
+                                                scenario.bounds, options);
+      INFO("search " << search << ": " << result.message << ", cost " << result.cost);
+      REQUIRE(result.exact);
+      check_plan(scenario, sys, checker, PointMass::State(scenario.start), result, options.step);
+      cost[static_cast<std::size_t>(search)] = result.cost;
+      expansions[static_cast<std::size_t>(search)] = result.stats.iterations;
+    }
+    REQUIRE(cost[0] == Approx(cost[1]).epsilon(1e-12));
+    REQUIRE(cost[2] >= cost[1] - 1e-12);
+    REQUIRE(expansions[0] < expansions[1]);  // the heuristic prunes
+  });
+}
+
+TEST_CASE("The lattice joins a moving start to the lattice and is deterministic", "[lattice]") {
+  kp::io::Scenario scenario = kp::io::builtin_scenario("point_mass_polygons");
+  scenario.start << 1.5, 1.5, 0.37, -0.21;
+  on_point_mass(scenario, [&](const auto& sys, const auto& checker) {
+    const PlannerOptions options = lattice_options(0.5);
+    const auto a = kp::planners::lattice(sys, checker, PointMass::State(scenario.start), scenario.goal,
+                                         scenario.bounds, options);
+    const auto b = kp::planners::lattice(sys, checker, PointMass::State(scenario.start), scenario.goal,
+                                         scenario.bounds, options);
+    REQUIRE(a.exact);
+    check_plan(scenario, sys, checker, PointMass::State(scenario.start), a, options.step, false);
+    REQUIRE(a.cost == b.cost);
+    REQUIRE(a.controls.segments().size() == b.controls.segments().size());
+    // The first edge is the two-piece connection: two halves of Delta t or 2 Delta t.
+    const auto& first = a.controls.segments().front();
+    REQUIRE((first.duration == Approx(0.25) || first.duration == Approx(0.5)));
+  });
+}
+
+TEST_CASE("The lattice refines Delta t until it passes a gap the first resolution misses", "[lattice]") {
+  // A wall across the world at y = 10 with a gap of 0.9 m for a disc of radius 0.3: passing
+  // needs the centre within 0.15 of x = 10 while it crosses the 1 m band, at |y'| <= 2. From x = 9
+  // the coarse lattice (Delta t = 2: positions 9 + 2 p, speeds 0 or +-2) has no such motion (its
+  // slowest arcs through x = 10 spend 0.22 s in the window); with Delta t = 1, x = 10 is a
+  // lattice position.
+  kp::io::Scenario scenario = free_point_mass(Eigen::Vector4d(10.0, 17.0, 0.0, 0.0), 0.5, 0.5);
+  auto world = std::make_shared<kp::collision::World2D>();
+  world->add_box(Eigen::Vector2d(4.775, 10.0), Eigen::Vector2d(9.55, 0.4), 0.0);
+  world->add_box(Eigen::Vector2d(15.225, 10.0), Eigen::Vector2d(9.55, 0.4), 0.0);
+  scenario.world = world;
+  scenario.start << 9.0, 3.0, 0.0, 0.0;
+  on_point_mass(scenario, [&](const auto& sys, const auto& checker) {
+    PlannerOptions options = lattice_options(2.0);
+    const auto coarse = kp::planners::lattice(sys, checker, PointMass::State(scenario.start), scenario.goal,
+                                              scenario.bounds, options);
+    REQUIRE(coarse.message == "lattice exhausted");
+    REQUIRE_FALSE(coarse.exact);
+    options.max_refinements = 4;
+    const auto refined = kp::planners::lattice(sys, checker, PointMass::State(scenario.start), scenario.goal,
+                                               scenario.bounds, options);
+    INFO(refined.message << ", cost " << refined.cost);
+    REQUIRE(refined.exact);
+    check_plan(scenario, sys, checker, PointMass::State(scenario.start), refined, options.step, false);
+  });
+}
+
+TEST_CASE("The lattice refuses what it cannot plan, with clear messages", "[lattice]") {
+  const kp::io::Scenario point_mass = kp::io::builtin_scenario("point_mass_polygons");
+  PlannerOptions options = lattice_options(0.5);
+  REQUIRE_THROWS_WITH(kp::planners::plan_scenario(kp::io::builtin_scenario("bug_trap"), "lattice", options,
+                                                  [](const auto&, const auto&, const auto&) { return 0; }),
+                      Contains("lattice: the double-integrator lattice applies to chains of integrators of order 2"));
+  options.lattice_search = 3;
+  REQUIRE_THROWS_WITH(kp::planners::plan_scenario(point_mass, "lattice", options,
+                                                  [](const auto&, const auto&, const auto&) { return 0; }),
+                      Contains("lattice: lattice_search must be 0 (A*), 1 (Dijkstra) or 2 (breadth-first), got 3"));
+  options = lattice_options(0.5);
+  options.max_refinements = -1;
+  REQUIRE_THROWS_WITH(kp::planners::plan_scenario(point_mass, "lattice", options,
+                                                  [](const auto&, const auto&, const auto&) { return 0; }),
+                      Contains("lattice: max_refinements must lie in [0, 20], got -1"));
+  options = lattice_options(0.5);
+  options.primitive_duration = -1.0;
+  REQUIRE_THROWS_WITH(kp::planners::plan_scenario(point_mass, "lattice", options,
+                                                  [](const auto&, const auto&, const auto&) { return 0; }),
+                      Contains("lattice: primitive_duration"));
+  // By name, on the scenario's own problem.
+  options = lattice_options(0.5);
+  const bool solved = kp::planners::plan_scenario(point_mass, "lattice", options,
+                                                  [](const auto&, const auto&, const auto& r) { return r.exact; });
+  REQUIRE(solved);
+}
