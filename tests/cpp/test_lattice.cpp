@@ -230,6 +230,9 @@ TEST_CASE("A* on the lattice returns Dijkstra's plan time; breadth-first is neve
       check_plan(scenario, sys, checker, PointMass::State(scenario.start), result, options.step);
       cost[static_cast<std::size_t>(search)] = result.cost;
       expansions[static_cast<std::size_t>(search)] = result.stats.iterations;
+      WARN("point_mass_polygons, Delta t 0.5, search " << search << ": plan time " << result.cost << ", "
+                                                      << result.stats.iterations << " expansions, "
+                                                      << result.stats.nodes << " vertices, " << result.time << " s");
     }
     REQUIRE(cost[0] == Approx(cost[1]).epsilon(1e-12));
     REQUIRE(cost[2] >= cost[1] - 1e-12);

@@ -49,6 +49,7 @@
 #include <cmath>
 #include <cstdint>
 #include <deque>
+#include <optional>
 #include <limits>
 #include <queue>
 #include <string>
@@ -227,6 +228,13 @@ public:
   using LatticeIndex = Eigen::Matrix<int, State::RowsAtCompileTime, 1>;
   using Signs = Eigen::Matrix<int, Action::RowsAtCompileTime, 1>;
   static constexpr const char* where = "lattice";
+  /// Whether the checker can certify arcs by clearance (PlanarValidityChecker: a translating
+  /// robot, see the file comment).
+  static constexpr bool certifies_arcs = requires(const Checker& c, const State& x) {
+    c.robot().linkage();
+    c.clearance(x);
+    c.tolerance();
+  };
 
   LatticeRun(const S& sys, const Checker& checker, const State& start, const Goal& goal,
              const collision::StateBounds& bounds, const PlannerOptions& options)
@@ -235,6 +243,7 @@ public:
       check::fail(where, "the double-integrator lattice needs a chain of integrators of order 2, got order " +
                              std::to_string(sys.order()));
     d_ = sys.dim();
+    if constexpr (certifies_arcs) certify_ = checker.robot().linkage() == collision::Linkage::translating && d_ == 2;
     check::dimension(bounds.lower.size(), sys.state_dim(), where, "sample_bounds.lower");
     check::dimension(bounds.upper.size(), sys.state_dim(), where, "sample_bounds.upper");
     lower_ = bounds.lower;
@@ -377,11 +386,12 @@ private:
   // may be near enough, the connection to the centre of X_G.
   void expand(int v) {
     const Vertex from = vertices_[static_cast<std::size_t>(v)];
-    if (!from.on_lattice && v == 0) connect_start(v);
+    const double clearance_from = clearance_at(from.state);
+    if (!from.on_lattice && v == 0) connect_start(v, clearance_from);
     if (from.on_lattice) {
       Signs signs = Signs::Constant(d_, -1);
       while (true) {
-        if (!(signs.isZero() && from.index.tail(d_).isZero())) try_lattice_edge(v, from, signs);
+        if (!(signs.isZero() && from.index.tail(d_).isZero())) try_lattice_edge(v, from, clearance_from, signs);
         int i = 0;
         while (i < d_ && signs(i) == 1) signs(i++) = -1;
         if (i == d_) break;
@@ -392,14 +402,14 @@ private:
     for (const double T : {dt_, 2.0 * dt_}) {
       Piece first, second;
       if (!connection(from.state, goal_.center(), T, first, second)) continue;
-      if (!edge_valid(from.state, first, second)) continue;
+      if (!edge_valid(from.state, clearance_from, first, second)) continue;
       const int id = add_vertex(goal_center_state(), LatticeIndex::Zero(2 * d_), false, v, first, second, from.g + T);
       vertices_[static_cast<std::size_t>(id)].goal = goal_.contains(vertices_[static_cast<std::size_t>(id)].state);
       push(id);
     }
   }
 
-  void try_lattice_edge(int v, const Vertex& from, const Signs& signs) {
+  void try_lattice_edge(int v, const Vertex& from, double clearance_from, const Signs& signs) {
     LatticeIndex next(2 * d_);
     for (int i = 0; i < d_; ++i) {
       const int w = from.index(d_ + i) + signs(i);
@@ -416,7 +426,7 @@ private:
     const State x = lattice_state(next);
     Piece first{zero_vector<Action>(d_), dt_}, second{zero_vector<Action>(d_), 0.0};
     for (int i = 0; i < d_; ++i) first.action(i) = signs(i) * accel_(i);
-    if (!edge_valid(from.state, first, second)) return;
+    if (!edge_valid(from.state, clearance_from, first, second)) return;
     if (found >= 0) {  // a cheaper way to a known vertex (A* with reopening)
       Vertex& old = vertices_[static_cast<std::size_t>(found)];
       old.parent = v;
@@ -433,7 +443,7 @@ private:
   }
 
   // x_I joined to the lattice vertices its two-piece connections of Delta t and 2 Delta t reach.
-  void connect_start(int root) {
+  void connect_start(int root, double clearance_start) {
     for (const double T : {dt_, 2.0 * dt_}) {
       // Per axis, the (p, w) within reach: |v1 - v0| <= a T and |q1 - q0 - v0 T| <= a T^2 / 2.
       std::vector<std::vector<std::pair<int, int>>> axis(static_cast<std::size_t>(d_));
@@ -467,7 +477,7 @@ private:
         const std::uint64_t k = key(index);
         const int found = index_of_.find(k);
         if ((found < 0 || T < vertices_[static_cast<std::size_t>(found)].g) && connection(x0_, x, T, first, second) &&
-            edge_valid(x0_, first, second)) {
+            edge_valid(x0_, clearance_start, first, second)) {
           ++stats_.propagations;
           if (found < 0) {
             const int id = add_vertex(x, index, true, root, first, second, T);
@@ -515,13 +525,23 @@ private:
 
   // The edge of pieces `first` then `second` from x: violation-free (bounds, phase constraints
   // and collision), checked in closed form.
-  bool edge_valid(const State& x, const Piece& first, const Piece& second) {
-    if (!arc_valid(x, first.action, first.duration)) return false;
+  // (`clearance_x`: clearance_at(x), computed once for all the edges from x.)
+  bool edge_valid(const State& x, double clearance_x, const Piece& first, const Piece& second) {
+    if (!arc_valid(x, clearance_x, first.action, first.duration)) return false;
     if (second.duration <= 0.0) return true;
-    return arc_valid(arc_state(x, first.action, first.duration), second.action, second.duration);
+    const State middle = arc_state(x, first.action, first.duration);
+    return arc_valid(middle, clearance_at(middle), second.action, second.duration);
   }
 
-  bool arc_valid(const State& x, const Action& u, double T) {
+  // The clearance at x when arcs are certified by clearance, else NaN (unused).
+  double clearance_at(const State& x) const {
+    if constexpr (certifies_arcs) {
+      if (certify_) return checker_.clearance(x);
+    }
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+
+  bool arc_valid(const State& x, double clearance_x, const Action& u, double T) {
     // Speeds are affine in t and the bounds are boxes: the two ends decide them; a position is
     // extreme at an end or where its speed crosses 0, checked there too.
     ++stats_.collision_checks;
@@ -535,15 +555,18 @@ private:
         if (!in_bounds(extreme) || !checker_.is_valid(extreme)) return false;
       }
     }
-    if constexpr (requires { checker_.robot().linkage(); checker_.clearance(x); checker_.tolerance(); }) {
-      if (checker_.robot().linkage() == collision::Linkage::translating && d_ == 2) {
+    if constexpr (certifies_arcs) {
+      if (certify_) {
         const double speed = std::max(x.tail(d_).norm(), end.tail(d_).norm());
         const double motion = speed * T;  // the arc's length bound over s in [0, 1]
         if (motion == 0.0) return true;
+        collision::check_segment_motion(motion, checker_.tolerance(), where);
         const auto at = [&](double s) { return arc_state(x, u, s * T); };
-        const auto hit = collision::first_collision(
-            motion, checker_.tolerance(), [&](double s) { return !checker_.is_valid(at(s)); },
-            [&](double s) { return checker_.clearance(at(s)); }, false, where);
+        // Both ends are valid (x is a vertex or checked before; the end just now).
+        const auto hit = collision::bisect_segment(
+            motion, checker_.tolerance(), clearance_x, checker_.clearance(end), std::nullopt,
+            [&](double s) { return !checker_.is_valid(at(s)); }, [&](double s) { return checker_.clearance(at(s)); },
+            false);
         return !hit;
       }
     }
@@ -706,6 +729,7 @@ private:
   Eigen::VectorXd lower_, upper_, accel_, goal_lo_, goal_hi_, position_unit_;
   Eigen::VectorXi velocity_cells_, position_cells_;
   double dt_ = 0.0;
+  bool certify_ = false;
   std::vector<Vertex> vertices_;
   FlatIndexMap index_of_;
   std::priority_queue<Entry, std::vector<Entry>, Later> open_;
