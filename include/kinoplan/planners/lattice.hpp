@@ -427,16 +427,24 @@ private:
     Piece first{zero_vector<Action>(d_), dt_}, second{zero_vector<Action>(d_), 0.0};
     for (int i = 0; i < d_; ++i) first.action(i) = signs(i) * accel_(i);
     if (!edge_valid(from.state, clearance_from, first, second)) return;
-    if (found >= 0) {  // a cheaper way to a known vertex (A* with reopening)
+    reach(v, x, next, k, found, first, second, g);
+  }
+
+  // The lattice vertex x (coordinates `index`, key k, id `found` or -1 when new) reached from
+  // `parent` by the edge (first, second) at cost g, cheaper than before: added, or relaxed and
+  // queued again (A* with reopening).
+  void reach(int parent, const State& x, const LatticeIndex& index, std::uint64_t k, int found, const Piece& first,
+             const Piece& second, double g) {
+    if (found >= 0) {
       Vertex& old = vertices_[static_cast<std::size_t>(found)];
-      old.parent = v;
+      old.parent = parent;
       old.first = first;
       old.second = second;
       old.g = g;
       push(found);
       return;
     }
-    const int id = add_vertex(x, next, true, v, first, second, g);
+    const int id = add_vertex(x, index, true, parent, first, second, g);
     index_of_.insert(k, id);
     vertices_[static_cast<std::size_t>(id)].goal = goal_.contains(x);
     push(id);
@@ -479,19 +487,7 @@ private:
         if ((found < 0 || T < vertices_[static_cast<std::size_t>(found)].g) && connection(x0_, x, T, first, second) &&
             edge_valid(x0_, clearance_start, first, second)) {
           ++stats_.propagations;
-          if (found < 0) {
-            const int id = add_vertex(x, index, true, root, first, second, T);
-            index_of_.insert(k, id);
-            vertices_[static_cast<std::size_t>(id)].goal = goal_.contains(x);
-            push(id);
-          } else {
-            Vertex& old = vertices_[static_cast<std::size_t>(found)];
-            old.parent = root;
-            old.first = first;
-            old.second = second;
-            old.g = T;
-            push(found);
-          }
+          reach(root, x, index, k, found, first, second, T);
         }
         std::size_t i = 0;
         while (i < pick.size() && ++pick[i] == axis[i].size()) pick[i++] = 0;
