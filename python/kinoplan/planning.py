@@ -141,7 +141,8 @@ def plan(
             with an exact steering function (Dubins, Reeds-Shepp, Balkcom-Mason, double
             integrator) ``"rrt-steer"``, ``"prm-steer"``, ``"rrt*-steer"`` (anytime); for chains of
             integrators of order 2 (the point mass) ``"lattice"`` (A* on the double-integrator
-            lattice of Section 14.4.1).
+            lattice of Section 14.4.1); for any system ``"cell"`` (cell-based search, Figure
+            14.17: at most one vertex per cell of a cubical partition of X).
         time_limit: seconds of planning (> 0; ``None``: the scenario's own time limit, else 1 s).
         seed: the seed of the planner's random numbers; the same seed gives the same plan (unless
             the time limit cuts the run short).
@@ -162,7 +163,8 @@ def plan(
             planners: ``stop_at_first_solution``; steering planners: ``max_edge_duration``; EST:
             ``density_cell_size``; birrt: ``connection_tolerance``; rrt-rc:
             ``resolution_iterations``, ``max_models``; lattice: ``lattice_search`` (0 A*, 1 Dijkstra,
-            2 breadth-first), ``max_refinements``. docs/planners.md describes each.
+            2 breadth-first), ``max_refinements``; cell: ``cells_per_axis``, ``max_refinements``.
+            docs/planners.md describes each.
 
     Returns:
         A :class:`PlanResult`; true in a boolean context when the plan reaches X_G.

@@ -49,10 +49,11 @@ add_executable(kinoplan_planner_tests test_rdt.cpp test_rdt_variants.cpp test_me
 target_link_libraries(kinoplan_planner_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_project_flags)
 catch_discover_tests(kinoplan_planner_tests)
 
-# The double-integrator lattice of Section 14.4.1.
-add_executable(kinoplan_lattice_tests test_lattice.cpp)
-target_link_libraries(kinoplan_lattice_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_project_flags)
-catch_discover_tests(kinoplan_lattice_tests)
+# Systematic search under differential constraints: the double-integrator lattice (Section
+# 14.4.1) and cell-based search (Section 14.4.2).
+add_executable(kinoplan_search_tests test_lattice.cpp test_cell.cpp)
+target_link_libraries(kinoplan_search_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_project_flags)
+catch_discover_tests(kinoplan_search_tests)
 
 # Scenario files and the built-in scenario library.
 add_executable(kinoplan_scenario_tests test_scenario.cpp)

@@ -24,6 +24,7 @@ CASES = {
     "prm-steer": "bug_trap",
     "rrt*-steer": "bug_trap",
     "lattice": "point_mass_polygons",
+    "cell": "bug_trap",
 }
 
 

@@ -184,6 +184,9 @@ struct PlannerOptions {
   /// Lattice search: the times Delta t is halved when the search exhausts the lattice without a
   /// solution (>= 0; resolution completeness, Section 14.4.1).
   int max_refinements = 4;
+  /// Cell-based search (cell.hpp): cells per coordinate of the cubical partition of X at the
+  /// first resolution (>= 1; each refinement doubles it).
+  int cells_per_axis = 64;
 
   /// The number of integration steps in a primitive, Delta t / h.
   int primitive_steps() const { return static_cast<int>(std::llround(primitive_duration / step)); }
@@ -232,6 +235,8 @@ struct PlannerOptions {
     if (lattice_search < 0 || lattice_search > 2)
       check::fail(where, "lattice_search must be 0 (A*), 1 (Dijkstra) or 2 (breadth-first), got " +
                              std::to_string(lattice_search));
+    if (cells_per_axis < 1 || cells_per_axis > (1 << 20))
+      check::fail(where, "cells_per_axis must lie in [1, 2^20], got " + std::to_string(cells_per_axis));
     if (max_refinements < 0 || max_refinements > 20)
       check::fail(where, "max_refinements must lie in [0, 20], got " + std::to_string(max_refinements));
     if (std::isnan(max_edge_duration) || !(max_edge_duration > 0.0))

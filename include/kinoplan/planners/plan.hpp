@@ -15,6 +15,7 @@
 ///   prm-steer     roadmap of exact steering edges, Dijkstra (14.4.4)           steer.hpp
 ///   rrt*-steer    RRT* (Karaman-Frazzoli) with exact steering, anytime          steer.hpp
 ///   lattice       A* on the double-integrator lattice (14.23), Section 14.4.1   lattice.hpp
+///   cell          cell-based search (Barraquand-Latombe), Figure 14.17           cell.hpp
 ///
 /// A planner that does not apply to a system (a steering planner for a system without an exact
 /// BVP solver) throws kinoplan::invalid_argument saying so.
@@ -31,6 +32,7 @@
 #include "kinoplan/core/goal.hpp"
 #include "kinoplan/io/scenario.hpp"
 #include "kinoplan/planners/common.hpp"
+#include "kinoplan/planners/cell.hpp"
 #include "kinoplan/planners/est.hpp"
 #include "kinoplan/planners/lattice.hpp"
 #include "kinoplan/planners/potential.hpp"
@@ -43,7 +45,7 @@ namespace kinoplan::planners {
 /// The names of the planners `plan` knows, in the order of the table above.
 inline const std::vector<std::string>& planner_names() {
   static const std::vector<std::string> names = {"rrt", "rrt-random", "birrt", "rrt-rc", "sst", "est", "potential",
-                                                 "rrt-steer", "prm-steer", "rrt*-steer", "lattice"};
+                                                 "rrt-steer", "prm-steer", "rrt*-steer", "lattice", "cell"};
   return names;
 }
 
@@ -87,6 +89,7 @@ inline const std::vector<PlannerOptionField>& planner_option_fields() {
       {"max_models", &O::max_models},
       {"lattice_search", &O::lattice_search},
       {"max_refinements", &O::max_refinements},
+      {"cells_per_axis", &O::cells_per_axis},
   };
   return fields;
 }
@@ -137,6 +140,7 @@ PlanResult<S> plan(std::string_view planner, const S& sys, const Checker& checke
   if (planner == "est") return est(sys, checker, start, goal, sample_bounds, options);
   if (planner == "potential") return potential(sys, checker, start, goal, sample_bounds, options);
   if (planner == "lattice") return lattice(sys, checker, start, goal, sample_bounds, options);
+  if (planner == "cell") return cell_search(sys, checker, start, goal, sample_bounds, options);
   detail::unknown_planner("plan", planner);
 }
 
