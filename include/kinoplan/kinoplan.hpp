@@ -25,6 +25,7 @@
 #include "kinoplan/io/scenario.hpp"
 #include "kinoplan/nn/kdtree.hpp"
 #include "kinoplan/planners/common.hpp"
+#include "kinoplan/planners/cell.hpp"
 #include "kinoplan/planners/lattice.hpp"
 #include "kinoplan/planners/rdt.hpp"
 #include "kinoplan/planners/tree.hpp"
