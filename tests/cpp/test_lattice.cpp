@@ -216,7 +216,7 @@ TEST_CASE("In free space the lattice's plan time approaches the minimum time as 
   REQUIRE(times[2] <= times[1] + 1e-9);
 }
 
-TEST_CASE("A* on the lattice returns Dijkstra's plan time; breadth-first is never faster", "[lattice]") {
+TEST_CASE("The lattice's A-star returns Dijkstra's plan time, and breadth-first is never faster", "[lattice]") {
   const kp::io::Scenario scenario = kp::io::builtin_scenario("point_mass_polygons");
   on_point_mass(scenario, [&](const auto& sys, const auto& checker) {
     std::array<double, 3> cost{};

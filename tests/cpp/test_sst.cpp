@@ -312,12 +312,12 @@ void est_solves(const std::string& name) {
 
 }  // namespace
 
-TEST_CASE("EST solves the empty scenario; the plan re-simulates into the goal", "[est]") { est_solves("empty"); }
-TEST_CASE("EST solves the forest; the plan re-simulates into the goal", "[est]") { est_solves("forest"); }
-TEST_CASE("EST solves point_mass_polygons; the plan re-simulates into the goal", "[est]") {
+TEST_CASE("EST solves the empty scenario, and the plan re-simulates into the goal", "[est]") { est_solves("empty"); }
+TEST_CASE("EST solves the forest, and the plan re-simulates into the goal", "[est]") { est_solves("forest"); }
+TEST_CASE("EST solves point_mass_polygons, and the plan re-simulates into the goal", "[est]") {
   est_solves("point_mass_polygons");
 }
-TEST_CASE("EST solves the bug trap; the plan re-simulates into the goal", "[est]") { est_solves("bug_trap"); }
+TEST_CASE("EST solves the bug trap, and the plan re-simulates into the goal", "[est]") { est_solves("bug_trap"); }
 
 TEST_CASE("The potential field descends to the goal in open worlds, never below the time bounds", "[potential]") {
   // Goal::distance is a good potential without obstacles: the greedy descent of Section 14.4.4
