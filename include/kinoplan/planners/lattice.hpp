@@ -290,8 +290,6 @@ public:
     return result;
   }
 
-  /// The Delta t of the last resolution searched.
-  double delta_t() const { return dt_; }
   /// Every vertex of the last resolution's search with its lattice coordinates (p_1..p_d,
   /// w_1..w_d) ((14.23); start and goal connection vertices have none and are left out).
   std::vector<std::pair<State, LatticeIndex>> lattice_states() const {
@@ -678,14 +676,7 @@ private:
       return accept_controls(sys_, checker_, goal_, x0_, std::move(controls), options_.step, result, clock_.start(),
                              options_, stats_);
     if (chain.empty()) return false;
-    bool in_goal = false;
-    if (verify_controls(sys_, checker_, goal_, x0_, std::move(controls), options_.step, result, in_goal)) {
-      result.solved = true;
-      result.exact = in_goal;
-    } else {
-      result.controls = ActionTrajectoryOf<S>();
-      why = "verification failed: the re-simulated plan to the vertex nearest the goal is not valid (" + why + ")";
-    }
+    approximate_controls(sys_, checker_, goal_, x0_, std::move(controls), options_.step, result, why);
     return result.solved;
   }
 

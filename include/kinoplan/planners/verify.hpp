@@ -123,21 +123,28 @@ bool accept_solution(const S& sys, const Checker& checker, const Goal& goal, con
   return accept_controls(sys, checker, goal, x0, edge_controls(edges, h), h, result, start_time, options, stats);
 }
 
-/// No verified solution: the plan of `edges` (to the point of the graph nearest X_G) re-simulated
-/// and re-checked into `result` (solved, exact when it ends in X_G); when it is not valid, no plan
-/// is returned and `why` says so.
+/// No verified solution: the action trajectory `controls` (to the point of the graph nearest
+/// X_G) re-simulated and re-checked into `result` (solved, exact when it ends in X_G); when it is
+/// not valid, no plan is returned and `why` says so.
 template <System S, class Checker>
-void approximate_solution(const S& sys, const Checker& checker, const Goal& goal, const typename S::State& x0,
-                          const std::vector<std::pair<typename S::Action, int>>& edges, double h,
-                          PlanResult<S>& result, std::string& why) {
+void approximate_controls(const S& sys, const Checker& checker, const Goal& goal, const typename S::State& x0,
+                          ActionTrajectoryOf<S> controls, double h, PlanResult<S>& result, std::string& why) {
   bool in_goal = false;
-  if (verify_plan(sys, checker, goal, x0, edges, h, result, in_goal)) {
+  if (verify_controls(sys, checker, goal, x0, std::move(controls), h, result, in_goal)) {
     result.solved = true;
     result.exact = in_goal;
   } else {
     result.controls = ActionTrajectoryOf<S>();
     why = "verification failed: the re-simulated plan to the point nearest the goal is not valid (" + why + ")";
   }
+}
+
+/// approximate_controls for the plan of `edges` (root first; edge_controls).
+template <System S, class Checker>
+void approximate_solution(const S& sys, const Checker& checker, const Goal& goal, const typename S::State& x0,
+                          const std::vector<std::pair<typename S::Action, int>>& edges, double h,
+                          PlanResult<S>& result, std::string& why) {
+  approximate_controls(sys, checker, goal, x0, edge_controls(edges, h), h, result, why);
 }
 
 /// The edges (action, steps) from the root, node 0, to node v of a tree kept as an array of nodes
