@@ -134,8 +134,9 @@ private:
       const int current = queue.front();
       queue.pop_front();
       ++stats_.iterations;
+      // A copy: vertices_ grows (and may move) while x_cur's successors are added.
+      const State from = vertices_[static_cast<std::size_t>(current)].state;
       for (const Action& u : model.fixed) {  // REACHED(x_cur)
-        const State from = vertices_[static_cast<std::size_t>(current)].state;
         path_[0] = from;
         integrator.integrate(sys_, from, u, steps * options_.step, steps,
                              [this](int k, const State& xk) { path_[static_cast<std::size_t>(k)] = xk; });
