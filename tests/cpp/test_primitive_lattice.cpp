@@ -305,8 +305,11 @@ TEST_CASE("lattice A* returns Dijkstra's cost with fewer expansions, and its pos
     LatticeQueryOptions dijkstra;
     dijkstra.curve_heuristic = false;
     dijkstra.grid_heuristic = false;
+    dijkstra.analytic_expansion = false;
+    LatticeQueryOptions plain;
+    plain.analytic_expansion = false;
     const auto exact = lattice.plan(start, goal, dijkstra);
-    const auto astar = lattice.plan(start, goal);
+    const auto astar = lattice.plan(start, goal, plain);
     INFO("reverse " << reverse << ": " << exact.message << " / " << astar.message);
     REQUIRE(lattice.state_free(lattice.lattice_state(start)));
     REQUIRE(lattice.state_free(lattice.lattice_state(goal)));
@@ -315,7 +318,7 @@ TEST_CASE("lattice A* returns Dijkstra's cost with fewer expansions, and its pos
     CHECK(astar.cost == Approx(exact.cost).epsilon(1e-9));
     CHECK(astar.expansions < exact.expansions / 3);
     // Weighted A* stays within its weight.
-    LatticeQueryOptions weighted;
+    LatticeQueryOptions weighted = plain;
     weighted.weight = 2.0;
     const auto greedy = lattice.plan(start, goal, weighted);
     REQUIRE(greedy.solved);
@@ -336,6 +339,33 @@ TEST_CASE("lattice A* returns Dijkstra's cost with fewer expansions, and its pos
     const double bound = reverse ? kinoplan::curves::reeds_shepp_distance(s, g, 0.5)
                                  : kinoplan::curves::dubins_distance(s, g, 0.5);
     CHECK(exact.length >= bound - 1e-9);
+
+    // ARA*: every plan within its weight of the optimum, costs falling, and the optimum at the end.
+    LatticeQueryOptions anytime;
+    anytime.anytime = true;
+    anytime.weight = 3.0;
+    anytime.weight_step = 0.5;
+    const auto ara = lattice.plan(start, goal, anytime);
+    REQUIRE(ara.solved);
+    REQUIRE(ara.improvements.size() >= 2);
+    CHECK(ara.improvements.back().weight == 1.0);
+    for (std::size_t n = 0; n < ara.improvements.size(); ++n) {
+      CHECK(ara.improvements[n].cost <= ara.improvements[n].weight * exact.cost + 1e-9);
+      if (n > 0) CHECK(ara.improvements[n].cost <= ara.improvements[n - 1].cost + 1e-12);
+    }
+    CHECK(ara.cost == Approx(exact.cost).epsilon(1e-9));
+
+    // Analytic expansion: fewer expansions, a valid path that ends exactly at the goal's lattice
+    // pose, never shorter than the shortest curve.
+    const auto shot = lattice.plan(start, goal);
+    REQUIRE(shot.solved);
+    CHECK(shot.expansions <= astar.expansions);
+    for (const auto& pose : shot.poses) CHECK_FALSE(cells.collides(car_footprint(), pose));
+    CHECK((shot.poses.back().head<2>() - g.head<2>()).norm() < 1e-9);
+    CHECK(std::abs(std::remainder(shot.poses.back().z() - g.z(), 2.0 * std::numbers::pi)) < 1e-9);
+    CHECK(shot.length >= bound - 1e-9);
+    for (std::size_t n = 1; n < shot.curves.size(); ++n)
+      CHECK((shot.curves[n].start().head<2>() - shot.curves[n - 1].endpoint().head<2>()).norm() < 1e-9);
   }
 }
 
@@ -350,6 +380,7 @@ TEST_CASE("the lattice heuristics are lower bounds on the cost to go (Dijkstra f
   LatticeQueryOptions none;
   none.curve_heuristic = false;
   none.grid_heuristic = false;
+  none.analytic_expansion = false;
   std::mt19937 rng(4);
   std::uniform_real_distribution<double> u(0.3, 3.7), ut(-3.1, 3.1);
   int checked = 0;

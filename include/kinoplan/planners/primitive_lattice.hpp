@@ -13,14 +13,15 @@
 ///   lattice (filled on first use, kept across queries) in a window of +-`table_cells` cells
 ///   around the goal, per goal heading modulo a quarter turn (the lattice is invariant under
 ///   quarter turns); outside the window it is computed directly.
-/// - h_grid: the obstacle-aware distance on the grid of cells, from a Dijkstra search grown from
-///   the goal's cell on demand (resumed until the cell asked for is settled; 8-connected, corners
-///   may be cut). A cell is blocked when its clearance is below the radius of the largest disc
-///   about the reference point that the footprint contains, less the cell's half-diagonal and half
-///   side (the reference point of a valid pose is at least that far from every occupied cell's
-///   centre). Grid distance over-estimates the Euclidean length by at most sqrt(4 - 2 sqrt 2) =
-///   1.0824 (octile against straight) plus a cell at each end, so h_grid = max(0, D / 1.0824 -
-///   2 r) keeps it a lower bound.
+/// - h_grid: the obstacle-aware distance on a coarse grid (cells of f x f map cells), from a
+///   Dijkstra search grown from the goal's coarse cell on demand (resumed until the cell asked for
+///   is settled; 8-connected, corners may be cut). A map cell is blocked for the reference point
+///   when its clearance is below the radius of the largest disc about the reference point that the
+///   footprint contains, less the cell's half-diagonal and half side (the reference point of a
+///   valid pose is at least that far from every occupied cell's centre); a coarse cell is blocked
+///   when all its map cells are. Grid distance over-estimates the length of the path it follows by
+///   at most sqrt(4 - 2 sqrt 2) = 1.0824 (octile against straight) plus a coarse cell at each end,
+///   so h_grid = max(0, D / 1.0824 - 2 f r) keeps it a lower bound.
 ///
 /// Edges: a primitive's check poses are spaced so that no point of the footprint moves more than
 /// r / 2 between them (r / 2 of arc length over 1 + R / rho, R the footprint's bounding radius
@@ -31,7 +32,8 @@
 /// clearance exceeds the distance to the swath's farthest cell.
 ///
 /// With weight w > 1 the search is weighted A* (f = g + w h), whose cost is within w of the
-/// lattice's optimum. Deterministic.
+/// lattice's optimum; `anytime` runs ARA* (Likhachev, Gordon and Thrun 2003), lowering w after each
+/// plan and reusing the search. Deterministic.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -41,6 +43,7 @@
 #include <limits>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <queue>
 #include <string>
 #include <utility>
@@ -64,6 +67,26 @@ struct LatticeQueryOptions {
   std::uint64_t max_expansions = 100'000'000;  ///< A* pops
   bool curve_heuristic = true;                 ///< use h_curve
   bool grid_heuristic = true;                  ///< use h_grid
+  /// Analytic expansion (Dolgov et al.'s Hybrid A*, Nav2 Smac): now and then the shortest
+  /// Dubins / Reeds-Shepp curve from the expanded state to the goal is tried and, if its footprint
+  /// sweep is free, ends the search. Much faster in open space, but the plan is then no longer the
+  /// lattice's optimum (its cost is still exact). Off: A* proper.
+  bool analytic_expansion = true;
+  /// With analytic expansion, the curve is tried every max(1, floor(h_curve / (ratio rho)))
+  /// expansions: every expansion near the goal, rarely far from it.
+  double analytic_ratio = 1.0;
+  /// ARA*: a first plan with `weight`, then weight lowered by weight_step and the plan improved,
+  /// reusing the search, down to 1 (the lattice's optimum) or the time limit. Analytic expansion
+  /// is off in this mode (it would void the weight's bound).
+  bool anytime = false;
+  double weight_step = 0.5;  ///< ARA*'s decrement of the weight, > 0
+};
+
+/// One plan found by a lattice query (ARA* finds a sequence of them).
+struct LatticeImprovement {
+  double seconds;  ///< since the query started
+  double cost;     ///< the best cost so far
+  double weight;   ///< the weight of the search that found it (its cost is within weight of optimal)
 };
 
 /// The answer of a lattice query.
@@ -78,8 +101,12 @@ struct LatticePath {
   std::vector<int> primitives;
   /// The path's poses in the map's frame (the primitives' poses, placed).
   std::vector<Eigen::Vector3d> poses;
-  /// The primitives' curves in the map's frame, when the set has curves.
+  /// The primitives' curves in the map's frame, when the set has curves, then the analytic
+  /// expansion's curve to the goal if it ended the search.
   std::vector<curves::CurvePath> curves;
+  bool analytic = false;  ///< the last curve is an analytic expansion (not a primitive)
+  /// The plans found, in order (one without `anytime`).
+  std::vector<LatticeImprovement> improvements;
   std::uint64_t expansions = 0;  ///< states popped and expanded
   std::uint64_t generated = 0;   ///< successor states created
   double seconds = 0.0;          ///< the query's wall time
@@ -92,10 +119,18 @@ public:
   static constexpr const char* where = "PrimitiveLattice";
 
   /// Throws kinoplan::invalid_argument when the primitives' resolution is not the map's.
+  /// `table_cells`: the half-width of h_curve's table; `grid_factor`: h_grid's grid has cells of
+  /// grid_factor x grid_factor map cells (0: about a quarter of the turning radius, at least 1).
   PrimitiveLattice(collision::OccupancyGrid map, PrimitiveSet primitives, const collision::Footprint& footprint,
-                   int table_cells = 48)
+                   int table_cells = 48, int grid_factor = 0)
       : map_(std::move(map)), primitives_(std::move(primitives)), pieces_(collision::convex_pieces(footprint.shape())),
         table_cells_(table_cells) {
+    if (grid_factor < 0 || grid_factor > 64)
+      check::fail(where, "grid_factor must lie in [0, 64], got " + std::to_string(grid_factor));
+    factor_ = grid_factor > 0 ? grid_factor
+                              : std::clamp(static_cast<int>(std::floor(0.25 * primitives_.turning_radius() /
+                                                                       map_.resolution())),
+                                           1, 8);
     if (std::abs(primitives_.resolution() - map_.resolution()) > 1e-9 * map_.resolution())
       check::fail(where, "the primitives are for resolution " + check::format_number(primitives_.resolution()) +
                              " m, the map's is " + check::format_number(map_.resolution()) + " m");
@@ -106,6 +141,7 @@ public:
     reference_disc_ = reference_disc_radius();
     for (int k = 0, n = 0; k < K_; n += static_cast<int>(primitives_.from(k).size()), ++k) first_primitive_.push_back(n);
     build_swaths();
+    build_coarse_grid();
     if (K_ % 4 == 0) tables_.resize(static_cast<std::size_t>(K_ / 4));
   }
 
@@ -134,9 +170,12 @@ public:
     const auto t0 = std::chrono::steady_clock::now();
     check::finite(start, where, "start");
     check::finite(goal, where, "goal");
+    if (!std::isfinite(options.analytic_ratio) || !(options.analytic_ratio > 0.0))
+      check::fail(where, "analytic_ratio must be positive and finite, got " + check::format_number(options.analytic_ratio));
     if (!std::isfinite(options.weight) || !(options.weight >= 1.0))
       check::fail(where, "weight must be >= 1 and finite, got " + check::format_number(options.weight));
     check::positive(options.time_limit, where, "time_limit");
+    check::positive(options.weight_step, where, "weight_step");
     const Eigen::Vector3i s0 = lattice_state(start), sg = lattice_state(goal);
     for (const auto& [name, s] : {std::pair{"start", s0}, std::pair{"goal", sg}})
       if (!map_.inside(s.x(), s.y())) check::fail(where, std::string(name) + " is not on the map");
@@ -157,54 +196,52 @@ public:
 
     nodes_.clear();
     index_.clear();
-    std::priority_queue<Entry, std::vector<Entry>, Later> open;
-    nodes_.push_back({s0, 0.0, -1, -1, false});
+    incons_.clear();
+    open_ = {};
+    nodes_.push_back({s0, 0.0, heuristic(s0), -1, -1, true, 0, false});
     index_.insert(key(s0), 0);
-    open.push({heuristic(s0) * weight_, 0.0, 0});
-    const auto deadline = t0 + std::chrono::duration<double>(options.time_limit);
-    while (!open.empty()) {
-      const Entry e = open.top();
-      open.pop();
-      Node& node = nodes_[static_cast<std::size_t>(e.id)];
-      if (node.closed || e.g > node.g) continue;
-      node.closed = true;
-      const Eigen::Vector3i s = node.state;
-      if (key(s) == goal_key_) {
-        extract(e.id, out);
-        out.solved = true;
-        return finish("goal reached");
-      }
-      if (++out.expansions > options.max_expansions) return finish("expansion limit reached");
-      if ((out.expansions & 255) == 0 && std::chrono::steady_clock::now() > deadline) return finish("time limit reached");
-      const double g = node.g;
-      const auto& list = primitives_.from(s.z());
-      for (std::size_t p = 0; p < list.size(); ++p) {
-        const MotionPrimitive& prim = list[p];
-        const Eigen::Vector3i t(s.x() + prim.offset.x(), s.y() + prim.offset.y(), prim.end_heading);
-        if (!map_.inside(t.x(), t.y())) continue;
-        const double gt = g + prim.cost;
-        const std::uint64_t kt = key(t);
-        int id = index_.find(kt);
-        if (id >= 0 && (nodes_[static_cast<std::size_t>(id)].closed || nodes_[static_cast<std::size_t>(id)].g <= gt))
-          continue;
-        if (!primitive_free(s, s.z(), p)) continue;
-        const double h = heuristic(t);
-        if (!std::isfinite(h)) continue;  // cut off from the goal on the grid
-        if (id < 0) {
-          id = static_cast<int>(nodes_.size());
-          nodes_.push_back({t, gt, e.id, static_cast<int>(p), false});
-          index_.insert(kt, id);
-          ++out.generated;
+    goal_id_ = key(s0) == goal_key_ ? 0 : -1;
+    deadline_ = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                         std::chrono::duration<double>(std::min(options.time_limit, 1.0e9)));
+    // ARA* (Likhachev, Gordon and Thrun 2003): ImprovePath with weight w, publish, lower w by
+    // weight_step, move INCONS into OPEN, re-key OPEN, empty CLOSED, repeat down to 1. Without
+    // `anytime`, a single ImprovePath with the weight, reopening closed states (A* proper at 1).
+    const bool anytime = options.anytime;
+    double weight = options.weight;
+    LatticePath best;
+    best.message = "lattice exhausted: no path";
+    for (iteration_ = 1;; ++iteration_) {
+      weight_ = weight;
+      rekey_open();
+      const std::string why = improve_path(options, anytime, out);
+      if (why == "goal reached" || why == "goal reached by analytic expansion") {
+        LatticePath found;
+        if (why == "goal reached") {
+          extract(goal_id_, found);
         } else {
-          Node& n = nodes_[static_cast<std::size_t>(id)];
-          n.g = gt;
-          n.parent = e.id;
-          n.primitive = static_cast<int>(p);
+          found = std::move(analytic_path_);
         }
-        open.push({gt + weight_ * h, gt, id});
+        if (!best.solved || found.cost < best.cost - 1e-12) {
+          found.message = why;
+          found.solved = true;
+          best = std::move(found);
+        }
+        out.improvements.push_back(
+            {std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), best.cost, weight});
+      } else {
+        if (!best.solved) best.message = why;
+        else if (why != "lattice exhausted: no path") best.message = why + " (best plan of weight " +
+                                                                   check::format_number(out.improvements.back().weight) + ")";
+        break;
       }
+      if (!anytime || weight <= 1.0) break;
+      weight = std::max(1.0, weight - options.weight_step);
     }
-    return finish("lattice exhausted: no path");
+    best.expansions = out.expansions;
+    best.generated = out.generated;
+    best.improvements = std::move(out.improvements);
+    out = std::move(best);
+    return finish(out.message);
   }
 
   /// h_curve of the file comment between lattice state s and the last query's goal (exposed for
@@ -239,11 +276,14 @@ public:
   /// grid search cannot reach it).
   double grid_heuristic(int i, int j) {
     if (!map_.inside(i, j)) return std::numeric_limits<double>::infinity();
-    const std::size_t c = static_cast<std::size_t>(j) * static_cast<std::size_t>(map_.width()) + i;
+    const std::size_t c = static_cast<std::size_t>(j / factor_) * static_cast<std::size_t>(coarse_width_) +
+                          static_cast<std::size_t>(i / factor_);
     while (!grid_closed_[c] && !grid_open_.empty()) settle_next();
     if (!grid_closed_[c]) return std::numeric_limits<double>::infinity();
-    return std::max(0.0, grid_distance_[c] / octile_excess - 2.0 * map_.resolution());
+    return std::max(0.0, grid_distance_[c] / octile_excess - 2.0 * factor_ * map_.resolution());
   }
+  /// The downsampling factor of h_grid's grid.
+  int grid_heuristic_factor() const { return factor_; }
 
 private:
   static constexpr double octile_excess = 1.0823922002923940;  // sqrt(4 - 2 sqrt 2)
@@ -251,9 +291,12 @@ private:
   struct Node {
     Eigen::Vector3i state;
     double g;
+    double h;
     int parent;
     int primitive;
-    bool closed;
+    bool in_open;
+    int closed_in;  // the ARA* iteration that last expanded it (0: none)
+    bool incons;    // in INCONS
   };
   struct Entry {
     double f, g;
@@ -288,6 +331,120 @@ private:
     const curves::Pose a(s.x() * r, s.y() * r, primitives_.heading_angle(s.z()));
     const curves::Pose b(goal.x() * r, goal.y() * r, primitives_.heading_angle(goal.z()));
     return primitives_.reverse() ? curves::reeds_shepp_distance(a, b, rho) : curves::dubins_distance(a, b, rho);
+  }
+
+  // One ImprovePath of ARA* at weight_: expands while the goal's g exceeds the least key in OPEN.
+  // Returns "goal reached" (goal_id_ set), "goal reached by analytic expansion" (analytic_path_
+  // set), "lattice exhausted: no path", or a limit's message.
+  std::string improve_path(const LatticeQueryOptions& options, bool anytime, LatticePath& out) {
+    while (!open_.empty()) {
+      const Entry e = open_.top();
+      Node& node = nodes_[static_cast<std::size_t>(e.id)];
+      if (!node.in_open || e.g != node.g || e.f != node.g + weight_ * node.h) {  // stale
+        open_.pop();
+        continue;
+      }
+      if (goal_id_ >= 0 && nodes_[static_cast<std::size_t>(goal_id_)].g <= e.f) return "goal reached";
+      open_.pop();
+      node.in_open = false;
+      node.closed_in = iteration_;
+      const Eigen::Vector3i s = node.state;
+      const double g = node.g;
+      if (key(s) == goal_key_) return "goal reached";
+      if (++out.expansions > options.max_expansions) return "expansion limit reached";
+      if ((out.expansions & 255) == 0 && std::chrono::steady_clock::now() > deadline_) return "time limit reached";
+      if (!anytime && options.analytic_expansion && primitives_.turning_radius() > 0.0) {
+        const double h = curve_heuristic(s, goal_);
+        const auto every = static_cast<std::uint64_t>(
+            std::max(1.0, std::floor(h / (options.analytic_ratio * primitives_.turning_radius()))));
+        if (out.expansions % every == 0) {
+          if (auto shot = analytic_curve(s)) {
+            analytic_path_ = LatticePath();
+            extract(e.id, analytic_path_);
+            analytic_path_.cost += curve_cost(*shot);
+            analytic_path_.length += shot->length();
+            const auto rows = shot->sample(0.5 * map_.resolution());
+            for (Eigen::Index i = 1; i < rows.rows(); ++i) analytic_path_.poses.emplace_back(rows.row(i).transpose());
+            analytic_path_.states.push_back(goal_);
+            analytic_path_.curves.push_back(*shot);
+            analytic_path_.analytic = true;
+            return "goal reached by analytic expansion";
+          }
+        }
+      }
+      const auto& list = primitives_.from(s.z());
+      for (std::size_t p = 0; p < list.size(); ++p) {
+        const MotionPrimitive& prim = list[p];
+        const Eigen::Vector3i t(s.x() + prim.offset.x(), s.y() + prim.offset.y(), prim.end_heading);
+        if (!map_.inside(t.x(), t.y())) continue;
+        const double gt = g + prim.cost;
+        const std::uint64_t kt = key(t);
+        int id = index_.find(kt);
+        if (id >= 0 && nodes_[static_cast<std::size_t>(id)].g <= gt) continue;
+        if (!primitive_free(s, s.z(), p)) continue;
+        if (id < 0) {
+          const double h = heuristic(t);
+          if (!std::isfinite(h)) continue;  // cut off from the goal on the grid
+          id = static_cast<int>(nodes_.size());
+          nodes_.push_back({t, gt, h, e.id, static_cast<int>(p), false, 0, false});
+          index_.insert(kt, id);
+          ++out.generated;
+          if (kt == goal_key_) goal_id_ = id;
+        }
+        Node& n = nodes_[static_cast<std::size_t>(id)];
+        n.g = gt;
+        n.parent = e.id;
+        n.primitive = static_cast<int>(p);
+        if (anytime && n.closed_in == iteration_) {
+          if (!n.incons) {
+            n.incons = true;
+            incons_.push_back(id);
+          }
+        } else {
+          n.in_open = true;
+          open_.push({gt + weight_ * n.h, gt, id});
+        }
+      }
+    }
+    return goal_id_ >= 0 && std::isfinite(nodes_[static_cast<std::size_t>(goal_id_)].g) ? "goal reached"
+                                                                                       : "lattice exhausted: no path";
+  }
+
+  // OPEN re-keyed for weight_, with INCONS moved in (ARA*'s step between searches).
+  void rekey_open() {
+    std::vector<Entry> entries;
+    for (const int id : incons_) {
+      nodes_[static_cast<std::size_t>(id)].in_open = true;
+      nodes_[static_cast<std::size_t>(id)].incons = false;
+    }
+    incons_.clear();
+    for (std::size_t id = 0; id < nodes_.size(); ++id) {
+      const Node& n = nodes_[id];
+      if (n.in_open) entries.push_back({n.g + weight_ * n.h, n.g, static_cast<int>(id)});
+    }
+    open_ = std::priority_queue<Entry, std::vector<Entry>, Later>(Later{}, std::move(entries));
+  }
+
+  // The shortest curve from lattice state s to the goal, if its footprint sweep is free (poses
+  // spaced as the swaths' check poses).
+  std::optional<curves::CurvePath> analytic_curve(const Eigen::Vector3i& s) const {
+    const double rho = primitives_.turning_radius();
+    const curves::Pose a = pose_of(s), b = pose_of(goal_);
+    curves::CurvePath path = primitives_.reverse() ? curves::reeds_shepp(a, b, rho) : curves::dubins(a, b, rho);
+    const double spacing = 0.5 * map_.resolution() / (1.0 + bounding_radius_ / rho);
+    const double total = path.length();
+    const auto steps = static_cast<int>(std::ceil(total / spacing));
+    for (int i = 1; i <= steps; ++i)
+      if (!pose_free(path.at(std::min(total, i * spacing)))) return std::nullopt;
+    return path;
+  }
+
+  // A curve's cost as a primitive's: its length, the backward segments times reverse_cost.
+  double curve_cost(const curves::CurvePath& path) const {
+    double cost = 0.0;
+    for (int i = 0; i < path.size(); ++i)
+      cost += path.segment_length(i) * (path.segment(i).gear < 0 ? primitives_.reverse_cost() : 1.0);
+    return cost;
   }
 
   // The radius of the largest disc about the reference point inside the footprint (0 if the
@@ -379,34 +536,47 @@ private:
     return true;
   }
 
+  // The coarse cells of h_grid (f x f map cells each, f = the downsampling factor): blocked when
+  // every map cell in it is blocked for the reference point (its clearance is below the
+  // threshold of the file comment), so a coarse path exists wherever a fine one does.
+  void build_coarse_grid() {
+    const double r = map_.resolution();
+    coarse_threshold_ = reference_disc_ - (std::numbers::sqrt2 / 2.0 - 0.5) * r;
+    coarse_width_ = (map_.width() + factor_ - 1) / factor_;
+    coarse_height_ = (map_.height() + factor_ - 1) / factor_;
+    coarse_blocked_.assign(static_cast<std::size_t>(coarse_width_) * static_cast<std::size_t>(coarse_height_), 1);
+    for (int j = 0; j < map_.height(); ++j)
+      for (int i = 0; i < map_.width(); ++i)
+        if (!(map_.clearance(i, j) < coarse_threshold_))
+          coarse_blocked_[static_cast<std::size_t>(j / factor_) * static_cast<std::size_t>(coarse_width_) + i / factor_] = 0;
+  }
+
   void start_grid_search() {
-    const std::size_t n = static_cast<std::size_t>(map_.width()) * static_cast<std::size_t>(map_.height());
+    const std::size_t n = coarse_blocked_.size();
     grid_distance_.assign(n, std::numeric_limits<double>::infinity());
     grid_closed_.assign(n, 0);
     grid_open_ = {};
-    grid_threshold_ = reference_disc_ - (std::numbers::sqrt2 / 2.0 - 0.5) * map_.resolution();
-    const std::size_t g = static_cast<std::size_t>(goal_.y()) * static_cast<std::size_t>(map_.width()) + goal_.x();
+    const std::size_t g = static_cast<std::size_t>(goal_.y() / factor_) * static_cast<std::size_t>(coarse_width_) +
+                          static_cast<std::size_t>(goal_.x() / factor_);
     grid_distance_[g] = 0.0;
     grid_open_.push({0.0, static_cast<int>(g)});
   }
-
-  // Occupied cells have clearance 0: blocked whenever the threshold is positive, and never when the
-  // reference point may lie over them (a footprint not holding its reference point).
-  bool grid_blocked(int i, int j) const { return map_.clearance(i, j) < grid_threshold_; }
 
   void settle_next() {
     const auto [d, c] = grid_open_.top();
     grid_open_.pop();
     if (grid_closed_[static_cast<std::size_t>(c)]) return;
     grid_closed_[static_cast<std::size_t>(c)] = 1;
-    const int w = map_.width();
+    const int w = coarse_width_;
     const int i = c % w, j = c / w;
+    const double side = factor_ * map_.resolution();
     static constexpr int di[8] = {1, -1, 0, 0, 1, 1, -1, -1}, dj[8] = {0, 0, 1, -1, 1, -1, 1, -1};
     for (int n = 0; n < 8; ++n) {
       const int a = i + di[n], b = j + dj[n];
-      if (!map_.inside(a, b) || grid_blocked(a, b)) continue;
+      if (a < 0 || b < 0 || a >= coarse_width_ || b >= coarse_height_) continue;
       const std::size_t t = static_cast<std::size_t>(b) * static_cast<std::size_t>(w) + a;
-      const double nd = d + (n < 4 ? 1.0 : std::numbers::sqrt2) * map_.resolution();
+      if (coarse_blocked_[t]) continue;
+      const double nd = d + (n < 4 ? 1.0 : std::numbers::sqrt2) * side;
       if (nd < grid_distance_[t]) {
         grid_distance_[t] = nd;
         grid_open_.push({nd, static_cast<int>(t)});
@@ -461,9 +631,16 @@ private:
   bool use_curve_ = true, use_grid_ = true;
   std::vector<Node> nodes_;
   detail::FlatIndexMap index_;
+  std::priority_queue<Entry, std::vector<Entry>, Later> open_;
+  std::vector<int> incons_;
+  int iteration_ = 0, goal_id_ = -1;
+  std::chrono::steady_clock::time_point deadline_;
+  LatticePath analytic_path_;
+  int factor_ = 1, coarse_width_ = 0, coarse_height_ = 0;
+  double coarse_threshold_ = 0.0;
+  std::vector<std::uint8_t> coarse_blocked_;
   std::vector<double> grid_distance_;
   std::vector<std::uint8_t> grid_closed_;
-  double grid_threshold_ = 0.0;
   std::priority_queue<std::pair<double, int>, std::vector<std::pair<double, int>>, std::greater<>> grid_open_;
 };
 
