@@ -1,6 +1,6 @@
 // kinoplan-bench: side-by-side benchmarks of kinoplan against established tools.
 //
-//   kinoplan-bench integrate|curves|collision [--repeats N] [--scale X] [--json FILE] [--csv FILE] [--quiet]
+//   kinoplan-bench integrate|curves|collision|nn|lattice [--repeats N] [--scale X] [--json FILE] [--csv FILE] [--quiet]
 //   kinoplan-bench plan --suite cars|dynamics|all [...]   (bench/plan.cpp; `plan --help`)
 
 #include <cmath>
@@ -93,6 +93,8 @@ suites:
   curves        Dubins / Reeds-Shepp queries vs OMPL's state spaces; Balkcom-Mason (ours only)
   collision     car state checks in a 100-obstacle world vs plain FCL and OMPL's validity path
   nn            nearest-neighbour build and queries (SE(2), 6-D) vs OMPL's GNAT and a linear scan
+  lattice       (x, y, theta) primitive lattice, 512 x 512 map, 72 headings: parking and corridor
+                queries vs OMPL's RRTConnect on ReedsSheppStateSpace (same map and footprint test)
   plan          planners on the scenario suites vs OMPL's control planners, with its own options:
                 `kinoplan-bench plan --help`
 
@@ -170,6 +172,8 @@ int main(int argc, char** argv) {
     rows = run_collision_suite(options);
   } else if (suite == "nn") {
     rows = run_nn_suite(options);
+  } else if (suite == "lattice") {
+    rows = run_lattice_suite(options);
   } else {
     usage_error("unknown suite '" + suite + "'");
   }
