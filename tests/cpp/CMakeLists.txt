@@ -80,3 +80,10 @@ catch_discover_tests(kinoplan_sst_tests)
 add_executable(kinoplan_steer_tests test_steer.cpp)
 target_link_libraries(kinoplan_steer_tests PRIVATE kinoplan kinoplan_ompl Catch2::Catch2WithMain kinoplan_project_flags)
 catch_discover_tests(kinoplan_steer_tests)
+
+# Unity builds in batches of up to four sources for the programs whose files instantiate the same
+# planners and models for the same systems: compiling them together does that once. Measured on
+# the planner tests (test_rdt, test_rdt_variants, test_metric) at -O3: 97 s as one unit against
+# 169 s as three.
+set_target_properties(kinoplan_tests kinoplan_planner_tests PROPERTIES
+  UNITY_BUILD ${KINOPLAN_UNITY_TESTS} UNITY_BUILD_BATCH_SIZE 4)

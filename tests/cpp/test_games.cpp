@@ -7,26 +7,22 @@
 #include <random>
 
 #include <kinoplan/kinoplan.hpp>
+#include "model_test_support.hpp"
 
 using namespace kinoplan;
 using systems::DisturbedCar;
 using systems::HomicidalChauffeur;
 using systems::TwoCars;
 
+using model_test::constant;
+using model_test::rk4;
+using model_test::tight;
+
 namespace {
 
-// Integrators are passed by reference to advance and simulate.
-RK4 rk4;
-RK45 tight(1e-11, 1e-13);
 
 using Scalar1 = Eigen::Matrix<double, 1, 1>;
 
-template <int M>
-ActionTrajectory<M> constant(const Eigen::Matrix<double, M, 1>& u, double duration) {
-  ActionTrajectory<M> a;
-  a.append(u, duration);
-  return a;
-}
 
 // Pose of a car driving at speed s with constant steering phi (wheelbase L) for time t from
 // (x, y, theta): a straight line when phi = 0, otherwise the circle of radius L / tan phi

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <kinoplan/kinoplan.hpp>
+#include "model_test_support.hpp"
 
 using namespace kinoplan;
 using systems::PlanarArm;
@@ -19,11 +20,12 @@ using systems::SphereParticleParameters;
 using systems::TwoLinkArm;
 using systems::TwoLinkArmParameters;
 
+using model_test::constant;
+using model_test::rk4;
+using model_test::tight;
+
 namespace {
 
-// Integrators are passed by reference to advance and simulate.
-RK4 rk4;
-RK45 tight(1e-11, 1e-13);
 
 const TwoLinkArmParameters two_link_parameters{1.2, 0.55, 0.4, 1.5, 0.8, 0.12, 0.05, 9.81};
 const TwoLinkArm two_link{two_link_parameters};
@@ -48,12 +50,6 @@ PlanarArm chain(int n) {
   return PlanarArm(p);
 }
 
-template <int M>
-ActionTrajectory<M> constant(const Eigen::Matrix<double, M, 1>& u, double duration) {
-  ActionTrajectory<M> a;
-  a.append(u, duration);
-  return a;
-}
 
 // A random configuration, velocity or state of the right size for the system.
 template <class Vector>

@@ -11,19 +11,18 @@
 #include <kinoplan/systems/wheeled.hpp>
 
 #include <random>
+#include "model_test_support.hpp"
 
 using namespace kinoplan;
 using namespace kinoplan::systems;
 using Catch::Contains;
 
+using model_test::constant;
+using model_test::rk4;
+using model_test::tight;
+
 namespace {
 
-template <int M>
-ActionTrajectory<M> constant(const Eigen::Matrix<double, M, 1>& u, double duration) {
-  ActionTrajectory<M> a;
-  a.append(u, duration);
-  return a;
-}
 
 template <class S>
 TrajectoryOf<S> rk45(const S& sys, const typename S::State& x0, const ActionTrajectoryOf<S>& a, double step = 0.05) {
