@@ -142,7 +142,10 @@ def plan(
             integrator) ``"rrt-steer"``, ``"prm-steer"``, ``"rrt*-steer"`` (anytime); for chains of
             integrators of order 2 (the point mass) ``"lattice"`` (A* on the double-integrator
             lattice of Section 14.4.1); for any system ``"cell"`` (cell-based search, Figure
-            14.17: at most one vertex per cell of a cubical partition of X).
+            14.17: at most one vertex per cell of a cubical partition of X); for the simple car
+            (Dubins, Reeds-Shepp or continuous speeds) ``"lattice-primitives"`` (weighted A* or
+            ARA* on a motion-primitive lattice over the world rasterised in the start's frame,
+            Section 14.2.3; docs/planners.md).
         time_limit: seconds of planning (> 0; ``None``: the scenario's own time limit, else 1 s).
         seed: the seed of the planner's random numbers; the same seed gives the same plan (unless
             the time limit cuts the run short).
@@ -163,7 +166,10 @@ def plan(
             planners: ``stop_at_first_solution``; steering planners: ``max_edge_duration``; EST:
             ``density_cell_size``; birrt: ``connection_tolerance``; rrt-rc:
             ``resolution_iterations``, ``max_models``; lattice: ``lattice_search`` (0 A*, 1 Dijkstra,
-            2 breadth-first), ``max_refinements``; cell: ``cells_per_axis``, ``max_refinements``.
+            2 breadth-first), ``max_refinements``; cell: ``cells_per_axis``, ``max_refinements``;
+            lattice-primitives: ``lattice_headings`` (a multiple of 4), ``lattice_resolution`` (m,
+            0: automatic), ``lattice_weight`` (>= 1), ``lattice_reverse_cost`` (>= 1),
+            ``lattice_anytime``, ``max_refinements``.
             docs/planners.md describes each.
 
     Returns:

@@ -25,6 +25,7 @@ CASES = {
     "rrt*-steer": "bug_trap",
     "lattice": "point_mass_polygons",
     "cell": "bug_trap",
+    "lattice-primitives": "bug_trap",
 }
 
 
@@ -184,6 +185,13 @@ def test_bad_input_raises_value_or_type_error():
     # A steering planner on a system without an exact steering function.
     with pytest.raises(ValueError, match="steering"):
         kp.plan(kp.scenarios.get("parallel_parking_trailer"), "prm-steer", time_limit=1.0)
+    # The motion-primitive lattice: the simple car only, and headings a multiple of 4.
+    with pytest.raises(ValueError, match="lattice-primitives: applies to the simple car"):
+        kp.plan(kp.scenarios.get("point_mass_polygons"), "lattice-primitives", time_limit=1.0)
+    with pytest.raises(ValueError, match="lattice_headings must be a multiple of 4"):
+        kp.plan(scenario, "lattice-primitives", lattice_headings=30)
+    with pytest.raises(ValueError, match="lattice_weight must be >= 1"):
+        kp.plan(scenario, "lattice-primitives", lattice_weight=0.5)
     # Start in collision and goal outside the bounds are refused when the problem is made.
     with pytest.raises(ValueError, match="start"):
         kp.Scenario(system=scenario.system, world=kp.scenarios.get("bug_trap").world, robot=scenario.robot,

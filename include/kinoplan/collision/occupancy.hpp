@@ -161,13 +161,23 @@ public:
                                                 0)) {}
 
   /// The world rasterised over the box [lower, upper] (rounded outward to whole cells): a cell is
-  /// occupied when its square meets an obstacle.
+  /// occupied when its square meets an obstacle. `frame`: the pose (x, y, theta) of the grid's
+  /// frame in the world's (a world point p is at R(-theta) (p - (x, y)) in the grid's frame, the
+  /// frame of lower and upper); the identity by default.
   static OccupancyGrid from_world(const World2D& world, const Eigen::Vector2d& lower, const Eigen::Vector2d& upper,
-                                  double resolution) {
+                                  double resolution, const PlanarPose& frame = PlanarPose::Zero()) {
+    return from_shapes(world.obstacles(), lower, upper, resolution, frame);
+  }
+
+  /// from_world for a list of shapes.
+  static OccupancyGrid from_shapes(const std::vector<Shape2D>& shapes, const Eigen::Vector2d& lower,
+                                   const Eigen::Vector2d& upper, double resolution,
+                                   const PlanarPose& frame = PlanarPose::Zero()) {
     static constexpr const char* where = "OccupancyGrid::from_world";
     check::positive(resolution, where, "resolution");
     check::finite(lower, where, "lower");
     check::finite(upper, where, "upper");
+    check::finite(frame, where, "frame");
     if (!(upper.x() > lower.x() && upper.y() > lower.y()))
       check::fail(where, "upper must exceed lower on both axes");
     const double w = std::ceil((upper.x() - lower.x()) / resolution - 1e-9);
@@ -175,9 +185,13 @@ public:
     if (w * h > 1.0e9) check::fail(where, "the box holds more than 1e9 cells at this resolution");
     const int width = static_cast<int>(w), height = static_cast<int>(h);
     std::vector<std::uint8_t> cells(static_cast<std::size_t>(width) * static_cast<std::size_t>(height), 0);
-    for (const Shape2D& shape : world.obstacles())
+    // p -> R(-theta) p + R(-theta) (-t) - lower, in the placement for_each_row_span makes.
+    const double c = std::cos(frame.z()), s = -std::sin(frame.z());
+    const Eigen::Vector2d t = frame.head<2>();
+    const Eigen::Vector2d position = -Eigen::Vector2d(c * t.x() - s * t.y(), s * t.x() + c * t.y()) - lower;
+    for (const Shape2D& shape : shapes)
       for (const ConvexPiece& piece : convex_pieces(shape))
-        detail::for_each_row_span(piece, -lower, 1.0, 0.0, 1.0 / resolution, [&](int j, double lo, double hi) {
+        detail::for_each_row_span(piece, position, c, s, 1.0 / resolution, [&](int j, double lo, double hi) {
           if (j < 0 || j >= height) return;
           const int i0 = std::max(0, static_cast<int>(std::floor(lo)));
           const int i1 = std::min(width - 1, static_cast<int>(std::floor(hi)));

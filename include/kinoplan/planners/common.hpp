@@ -187,6 +187,20 @@ struct PlannerOptions {
   /// Cell-based search (cell.hpp): cells per coordinate of the cubical partition of X at the
   /// first resolution (>= 1; each refinement doubles it).
   int cells_per_axis = 64;
+  /// Motion-primitive lattice (lattice_primitives.hpp): the number of headings K (a multiple of 4).
+  int lattice_headings = 72;
+  /// Motion-primitive lattice: the cell side r in m (> 0), or 0 = automatic (from the goal's
+  /// tolerance, at most a quarter of the turning radius; see lattice_primitives.hpp).
+  double lattice_resolution = 0.0;
+  /// Motion-primitive lattice: the weight w >= 1 of weighted A* (f = g + w h; 1 is A*); with
+  /// lattice_anytime, ARA*'s first weight.
+  double lattice_weight = 1.5;
+  /// Motion-primitive lattice: the cost factor (>= 1) of the backward primitives of a car with
+  /// reverse gear.
+  double lattice_reverse_cost = 2.0;
+  /// Motion-primitive lattice: ARA* (the weight lowered by 0.5 after each plan, down to 1 or the
+  /// time limit) instead of one weighted A* search with analytic expansion.
+  bool lattice_anytime = false;
 
   /// The number of integration steps in a primitive, Delta t / h.
   int primitive_steps() const { return static_cast<int>(std::llround(primitive_duration / step)); }
@@ -237,6 +251,16 @@ struct PlannerOptions {
                              std::to_string(lattice_search));
     if (cells_per_axis < 1 || cells_per_axis > (1 << 20))
       check::fail(where, "cells_per_axis must lie in [1, 2^20], got " + std::to_string(cells_per_axis));
+    if (lattice_headings < 4 || lattice_headings % 4 != 0 || lattice_headings > 4096)
+      check::fail(where, "lattice_headings must be a multiple of 4 in [4, 4096], got " + std::to_string(lattice_headings));
+    if (!std::isfinite(lattice_resolution) || lattice_resolution < 0.0)
+      check::fail(where, "lattice_resolution must be finite and non-negative (0: automatic), got " +
+                             check::format_number(lattice_resolution));
+    if (!std::isfinite(lattice_weight) || !(lattice_weight >= 1.0))
+      check::fail(where, "lattice_weight must be >= 1 and finite, got " + check::format_number(lattice_weight));
+    if (!std::isfinite(lattice_reverse_cost) || !(lattice_reverse_cost >= 1.0))
+      check::fail(where, "lattice_reverse_cost must be >= 1 and finite, got " +
+                             check::format_number(lattice_reverse_cost));
     if (max_refinements < 0 || max_refinements > 20)
       check::fail(where, "max_refinements must lie in [0, 20], got " + std::to_string(max_refinements));
     if (std::isnan(max_edge_duration) || !(max_edge_duration > 0.0))

@@ -16,6 +16,8 @@
 ///   rrt*-steer    RRT* (Karaman-Frazzoli) with exact steering, anytime          steer.hpp
 ///   lattice       A* on the double-integrator lattice (14.23), Section 14.4.1   lattice.hpp
 ///   cell          cell-based search (Barraquand-Latombe), Figure 14.17           cell.hpp
+///   lattice-primitives  weighted A* / ARA* on a motion-primitive lattice over the
+///                 rasterised world, simple car only (Section 14.2.3)         lattice_primitives.hpp
 ///
 /// A planner that does not apply to a system (a steering planner for a system without an exact
 /// BVP solver) throws kinoplan::invalid_argument saying so.
@@ -23,6 +25,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <variant>
 #include <vector>
 
@@ -35,6 +38,7 @@
 #include "kinoplan/planners/cell.hpp"
 #include "kinoplan/planners/est.hpp"
 #include "kinoplan/planners/lattice.hpp"
+#include "kinoplan/planners/lattice_primitives.hpp"
 #include "kinoplan/planners/potential.hpp"
 #include "kinoplan/planners/rdt.hpp"
 #include "kinoplan/planners/sst.hpp"
@@ -45,7 +49,8 @@ namespace kinoplan::planners {
 /// The names of the planners `plan` knows, in the order of the table above.
 inline const std::vector<std::string>& planner_names() {
   static const std::vector<std::string> names = {"rrt", "rrt-random", "birrt", "rrt-rc", "sst", "est", "potential",
-                                                 "rrt-steer", "prm-steer", "rrt*-steer", "lattice", "cell"};
+                                                 "rrt-steer", "prm-steer", "rrt*-steer", "lattice", "cell",
+                                                 "lattice-primitives"};
   return names;
 }
 
@@ -90,6 +95,11 @@ inline const std::vector<PlannerOptionField>& planner_option_fields() {
       {"lattice_search", &O::lattice_search},
       {"max_refinements", &O::max_refinements},
       {"cells_per_axis", &O::cells_per_axis},
+      {"lattice_headings", &O::lattice_headings},
+      {"lattice_resolution", &O::lattice_resolution},
+      {"lattice_weight", &O::lattice_weight},
+      {"lattice_reverse_cost", &O::lattice_reverse_cost},
+      {"lattice_anytime", &O::lattice_anytime},
   };
   return fields;
 }
@@ -141,6 +151,12 @@ PlanResult<S> plan(std::string_view planner, const S& sys, const Checker& checke
   if (planner == "potential") return potential(sys, checker, start, goal, sample_bounds, options);
   if (planner == "lattice") return lattice(sys, checker, start, goal, sample_bounds, options);
   if (planner == "cell") return cell_search(sys, checker, start, goal, sample_bounds, options);
+  if (planner == "lattice-primitives") {
+    if constexpr (std::is_same_v<S, systems::SimpleCar> && detail::PlanarWorldChecker<Checker>)
+      return lattice_primitives(sys, checker, start, goal, sample_bounds, options);
+    else
+      check::fail("lattice-primitives", "applies to the simple car (SimpleCar) in a planar world only");
+  }
   detail::unknown_planner("plan", planner);
 }
 

@@ -12,7 +12,7 @@
 ///   length). It depends only on the state relative to the goal, so it is tabulated once per
 ///   lattice (filled on first use, kept across queries) in a window of +-`table_cells` cells
 ///   around the goal, per goal heading modulo a quarter turn (the lattice is invariant under
-///   quarter turns); outside the window it is computed directly.
+///   quarter turns); outside the window it is the straight-line distance.
 /// - h_grid: the obstacle-aware distance on a coarse grid (cells of f x f map cells), from a
 ///   Dijkstra search grown from the goal's coarse cell on demand (resumed until the cell asked for
 ///   is settled; 8-connected, corners may be cut). A map cell is blocked for the reference point
@@ -80,6 +80,11 @@ struct LatticeQueryOptions {
   /// is off in this mode (it would void the weight's bound).
   bool anytime = false;
   double weight_step = 0.5;  ///< ARA*'s decrement of the weight, > 0
+  /// The goal is the goal's cell with any heading within this angle (rad, >= 0; may be +infinity)
+  /// of the goal's, and always the nearest heading: a goal region rather than one lattice state.
+  /// h_curve is then the least over those headings (not used beyond 8 headings: h_grid alone),
+  /// and an analytic expansion aims at the heading of least curve length.
+  double goal_heading_tolerance = 0.0;
 };
 
 /// One plan found by a lattice query (ARA* finds a sequence of them).
@@ -176,6 +181,8 @@ public:
       check::fail(where, "weight must be >= 1 and finite, got " + check::format_number(options.weight));
     check::positive(options.time_limit, where, "time_limit");
     check::positive(options.weight_step, where, "weight_step");
+    if (std::isnan(options.goal_heading_tolerance) || !(options.goal_heading_tolerance >= 0.0))
+      check::fail(where, "goal_heading_tolerance must be >= 0, got " + check::format_number(options.goal_heading_tolerance));
     const Eigen::Vector3i s0 = lattice_state(start), sg = lattice_state(goal);
     for (const auto& [name, s] : {std::pair{"start", s0}, std::pair{"goal", sg}})
       if (!map_.inside(s.x(), s.y())) check::fail(where, std::string(name) + " is not on the map");
@@ -186,9 +193,18 @@ public:
       return out;
     };
     if (!state_free(s0)) return finish("the start's lattice state is in collision");
-    if (!state_free(sg)) return finish("the goal's lattice state is in collision");
     goal_ = sg;
-    goal_key_ = key(sg);
+    goal_headings_.clear();
+    goal_heading_mask_.assign(static_cast<std::size_t>(K_), false);
+    for (int k = 0; k < K_; ++k) {
+      const double off = std::abs(std::remainder(primitives_.heading_angle(k) - goal.z(), 2.0 * std::numbers::pi));
+      const Eigen::Vector3i g(sg.x(), sg.y(), k);
+      if ((k == sg.z() || off <= options.goal_heading_tolerance) && state_free(g)) {
+        goal_headings_.push_back(k);
+        goal_heading_mask_[static_cast<std::size_t>(k)] = true;
+      }
+    }
+    if (goal_headings_.empty()) return finish("the goal's lattice state is in collision");
     weight_ = options.weight;
     use_curve_ = options.curve_heuristic;
     use_grid_ = options.grid_heuristic;
@@ -200,7 +216,7 @@ public:
     open_ = {};
     nodes_.push_back({s0, 0.0, heuristic(s0), -1, -1, true, 0, false});
     index_.insert(key(s0), 0);
-    goal_id_ = key(s0) == goal_key_ ? 0 : -1;
+    goal_id_ = is_goal(s0) ? 0 : -1;
     deadline_ = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                          std::chrono::duration<double>(std::min(options.time_limit, 1.0e9)));
     // ARA* (Likhachev, Gordon and Thrun 2003): ImprovePath with weight w, publish, lower w by
@@ -254,7 +270,11 @@ public:
     Eigen::Vector2i d = s.head<2>() - goal.head<2>();
     for (int turn = 0; turn < q; ++turn) d = Eigen::Vector2i(d.y(), -d.x());
     const int W = table_cells_;
-    if (std::abs(d.x()) > W || std::abs(d.y()) > W) return curve_distance(s, goal);
+    // Outside the window: the straight-line distance, a lower bound that costs nothing (a curve
+    // computed per state there cost about 2 us, 30x an expansion's other work, measured on the
+    // parallel-parking scenario at r = 0.15 m); far from the goal h_grid is the better bound.
+    if (std::abs(d.x()) > W || std::abs(d.y()) > W)
+      return map_.resolution() * std::hypot(static_cast<double>(d.x()), static_cast<double>(d.y()));
     const int g0 = goal.z() - q * quarter, k = PrimitiveSet::wrap_heading(s.z() - q * quarter, K_);
     std::vector<float>& table = tables_[static_cast<std::size_t>(g0)];
     const std::size_t side = static_cast<std::size_t>(2 * W + 1);
@@ -317,9 +337,21 @@ private:
            static_cast<std::uint64_t>(s.z());
   }
 
+  bool is_goal(const Eigen::Vector3i& s) const {
+    return s.x() == goal_.x() && s.y() == goal_.y() && goal_heading_mask_[static_cast<std::size_t>(s.z())];
+  }
+
+  // h_curve to the goal set: the least over its headings (a lower bound to each), none beyond 8.
+  double goal_curve_heuristic(const Eigen::Vector3i& s) {
+    if (goal_headings_.size() > 8) return 0.0;
+    double h = std::numeric_limits<double>::infinity();
+    for (const int k : goal_headings_) h = std::min(h, curve_heuristic(s, {goal_.x(), goal_.y(), k}));
+    return h;
+  }
+
   double heuristic(const Eigen::Vector3i& s) {
     double h = 0.0;
-    if (use_curve_) h = curve_heuristic(s, goal_);
+    if (use_curve_) h = goal_curve_heuristic(s);
     if (use_grid_) h = std::max(h, grid_heuristic(s.x(), s.y()));
     return h;
   }
@@ -350,22 +382,26 @@ private:
       node.closed_in = iteration_;
       const Eigen::Vector3i s = node.state;
       const double g = node.g;
-      if (key(s) == goal_key_) return "goal reached";
+      if (is_goal(s)) {
+        if (goal_id_ < 0 || g < nodes_[static_cast<std::size_t>(goal_id_)].g) goal_id_ = e.id;
+        return "goal reached";
+      }
       if (++out.expansions > options.max_expansions) return "expansion limit reached";
       if ((out.expansions & 255) == 0 && std::chrono::steady_clock::now() > deadline_) return "time limit reached";
       if (!anytime && options.analytic_expansion && primitives_.turning_radius() > 0.0) {
-        const double h = curve_heuristic(s, goal_);
+        const double h = goal_headings_.size() > 8 ? grid_heuristic(s.x(), s.y()) : goal_curve_heuristic(s);
         const auto every = static_cast<std::uint64_t>(
             std::max(1.0, std::floor(h / (options.analytic_ratio * primitives_.turning_radius()))));
         if (out.expansions % every == 0) {
           if (auto shot = analytic_curve(s)) {
+            const Eigen::Vector3i end(goal_.x(), goal_.y(), primitives_.nearest_heading(shot->endpoint().z()));
             analytic_path_ = LatticePath();
             extract(e.id, analytic_path_);
             analytic_path_.cost += curve_cost(*shot);
             analytic_path_.length += shot->length();
             const auto rows = shot->sample(0.5 * map_.resolution());
             for (Eigen::Index i = 1; i < rows.rows(); ++i) analytic_path_.poses.emplace_back(rows.row(i).transpose());
-            analytic_path_.states.push_back(goal_);
+            analytic_path_.states.push_back(end);
             analytic_path_.curves.push_back(*shot);
             analytic_path_.analytic = true;
             return "goal reached by analytic expansion";
@@ -389,10 +425,10 @@ private:
           nodes_.push_back({t, gt, h, e.id, static_cast<int>(p), false, 0, false});
           index_.insert(kt, id);
           ++out.generated;
-          if (kt == goal_key_) goal_id_ = id;
         }
         Node& n = nodes_[static_cast<std::size_t>(id)];
         n.g = gt;
+        if (is_goal(t) && (goal_id_ < 0 || gt < nodes_[static_cast<std::size_t>(goal_id_)].g)) goal_id_ = id;
         n.parent = e.id;
         n.primitive = static_cast<int>(p);
         if (anytime && n.closed_in == iteration_) {
@@ -429,13 +465,25 @@ private:
   // spaced as the swaths' check poses).
   std::optional<curves::CurvePath> analytic_curve(const Eigen::Vector3i& s) const {
     const double rho = primitives_.turning_radius();
-    const curves::Pose a = pose_of(s), b = pose_of(goal_);
+    const curves::Pose a = pose_of(s);
+    // The goal heading of the shortest curve.
+    curves::Pose b = pose_of(goal_);
+    double best = std::numeric_limits<double>::infinity();
+    for (const int k : goal_headings_) {
+      const curves::Pose c = pose_of({goal_.x(), goal_.y(), k});
+      const double d = primitives_.reverse() ? curves::reeds_shepp_distance(a, c, rho) : curves::dubins_distance(a, c, rho);
+      if (d < best) best = d, b = c;
+    }
     curves::CurvePath path = primitives_.reverse() ? curves::reeds_shepp(a, b, rho) : curves::dubins(a, b, rho);
     const double spacing = 0.5 * map_.resolution() / (1.0 + bounding_radius_ / rho);
     const double total = path.length();
     const auto steps = static_cast<int>(std::ceil(total / spacing));
-    for (int i = 1; i <= steps; ++i)
+    // From the goal end, every 8th pose first: a shot mostly fails near the goal, where the
+    // obstacles are (as GoalSteer's shots in goal_steer.hpp).
+    for (int i = steps; i >= 1; i -= 8)
       if (!pose_free(path.at(std::min(total, i * spacing)))) return std::nullopt;
+    for (int i = steps; i >= 1; --i)
+      if ((steps - i) % 8 != 0 && !pose_free(path.at(std::min(total, i * spacing)))) return std::nullopt;
     return path;
   }
 
@@ -626,7 +674,8 @@ private:
 
   // Per query.
   Eigen::Vector3i goal_ = Eigen::Vector3i::Zero();
-  std::uint64_t goal_key_ = 0;
+  std::vector<int> goal_headings_;        // the goal set's headings at goal_'s cell
+  std::vector<bool> goal_heading_mask_;   // by heading
   double weight_ = 1.0;
   bool use_curve_ = true, use_grid_ = true;
   std::vector<Node> nodes_;

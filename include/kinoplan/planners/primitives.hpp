@@ -13,8 +13,9 @@
 /// Generation. K must be a multiple of 4: the primitives of headings 0 .. K/4 - 1 are generated,
 /// and those of the other headings are their exact rotations by quarter turns ((dx, dy) ->
 /// (-dy, dx), k -> k + K/4; the curve's segments are frame-free). For a start heading k and a
-/// heading change d in {0, +-1, +-2, +-4, ...} up to m = `max_heading_change` (the powers of two
-/// keep the branching factor logarithmic in m; sums of them reach every heading), every cell offset p with
+/// heading change d in {0, +-1, +-2, +-4, ..., +-m} up to m = `max_heading_change` (the powers of
+/// two keep the branching factor logarithmic in m, sums of them reach every heading, and m is the
+/// sharpest turn), every cell offset p with
 /// |p| r in [length / 2, 2 length] is a candidate end; the BVP from (0, 0, theta_k) to
 /// (p r, theta_(k+d)) is solved with the shortest Dubins path of turning radius rho, which turns
 /// in total T(p) >= |Delta theta| = 2 pi |d| / K (equality for a single-direction turn with
@@ -68,9 +69,13 @@ struct PrimitiveOptions {
   bool reverse = false;          ///< also the backward primitives (a Reeds-Shepp car)
   double length = 0.0;           ///< the target primitive length (m); 0: max(8 r, rho 2 pi / K * 3)
   /// m, in heading steps; 0: as many as a turn at radius rho achieves over `length` (at least 1).
-  /// The heading changes generated are 0, +-1 and +-2^i up to m.
+  /// The heading changes generated are 0, +-1, +-2^i up to m, and +-m.
   int max_heading_change = 0;
   double reverse_cost = 2.0;     ///< cost factor of backward primitives, >= 1
+  /// Also short primitives of about this length (m; 0: none): straight on, and one heading step
+  /// either way when short_length >= rho 2 pi / K. They let a lattice shuffle in tight spaces
+  /// (parallel parking in a slot 1.2 m longer than the car) where the long ones cannot.
+  double short_length = 0.0;
 };
 
 /// One motion primitive of a lattice (see the file comment).
@@ -104,6 +109,7 @@ public:
     check::positive(options.resolution, w, "resolution");
     check::positive(options.turning_radius, w, "turning_radius");
     check::non_negative(options.length, w, "length");
+    check::non_negative(options.short_length, w, "short_length");
     if (options.max_heading_change < 0)
       check::fail(w, "max_heading_change must be >= 0, got " + std::to_string(options.max_heading_change));
     if (!std::isfinite(options.reverse_cost) || !(options.reverse_cost >= 1.0))
@@ -126,44 +132,63 @@ public:
     set.by_heading_.assign(static_cast<std::size_t>(K), {});
     // The first quadrant's headings, by the score of the file comment.
     std::vector<MotionPrimitive> quadrant;
-    const int reach = static_cast<int>(std::ceil(2.0 * length / r));
-    std::vector<int> changes{0};
-    for (int c = 1; c <= m; c *= 2) changes.insert(changes.end(), {c, -c});
-    for (int k = 0; k < K / 4; ++k) {
-      const curves::Pose from(0.0, 0.0, heading_angle(k, K));
-      for (const int d : changes) {
-        const int j = wrap_heading(k + d, K);
-        const curves::Pose end_heading(0.0, 0.0, heading_angle(j, K));
-        double best_score = std::numeric_limits<double>::infinity();
-        std::optional<curves::CurvePath> best;
-        Eigen::Vector2i best_offset = Eigen::Vector2i::Zero();
-        for (int dy = -reach; dy <= reach; ++dy)
-          for (int dx = -reach; dx <= reach; ++dx) {
-            const double distance = r * std::hypot(dx, dy);
-            if (distance < 0.5 * length || distance > 2.0 * length) continue;
-            const curves::Pose to(dx * r, dy * r, end_heading.z());
-            const curves::CurvePath path = curves::dubins(from, to, rho);
-            double turning = 0.0;
-            for (const curves::Segment& s : path.segments())
-              if (s.letter != 'S') turning += s.amount;
-            const double score =
-                rho * (turning - std::abs(d) * step_angle) + std::abs(path.length() - length);
-            if (score < best_score - 1e-12) {
-              best_score = score;
-              best = path;
-              best_offset = {dx, dy};
+    // The primitives of target length `target` for the heading changes `changes` (the score of the
+    // file comment picks each one's end), skipping ends already in `quadrant`.
+    const auto add_family = [&](double target, const std::vector<int>& changes) {
+      const int reach = static_cast<int>(std::ceil(2.0 * target / r));
+      for (int k = 0; k < K / 4; ++k) {
+        const curves::Pose from(0.0, 0.0, heading_angle(k, K));
+        for (const int d : changes) {
+          const int j = wrap_heading(k + d, K);
+          const curves::Pose end_heading(0.0, 0.0, heading_angle(j, K));
+          double best_score = std::numeric_limits<double>::infinity();
+          std::optional<curves::CurvePath> best;
+          Eigen::Vector2i best_offset = Eigen::Vector2i::Zero();
+          for (int dy = -reach; dy <= reach; ++dy)
+            for (int dx = -reach; dx <= reach; ++dx) {
+              const double distance = r * std::hypot(dx, dy);
+              if (distance < 0.5 * target || distance > 2.0 * target) continue;
+              const curves::Pose to(dx * r, dy * r, end_heading.z());
+              const curves::CurvePath path = curves::dubins(from, to, rho);
+              double turning = 0.0;
+              for (const curves::Segment& seg : path.segments())
+                if (seg.letter != 'S') turning += seg.amount;
+              const double score = rho * (turning - std::abs(d) * step_angle) + std::abs(path.length() - target);
+              if (score < best_score - 1e-12) {
+                best_score = score;
+                best = path;
+                best_offset = {dx, dy};
+              }
             }
-          }
-        if (!best) continue;
-        MotionPrimitive p;
-        p.start_heading = k;
-        p.end_heading = j;
-        p.offset = best_offset;
-        p.length = best->length();
-        p.cost = p.length;
-        p.curve = *best;
-        quadrant.push_back(std::move(p));
+          if (!best) continue;
+          bool known = false;
+          for (const MotionPrimitive& q : quadrant)
+            known = known || (q.start_heading == k && q.end_heading == j && q.offset == best_offset);
+          if (known) continue;
+          MotionPrimitive p;
+          p.start_heading = k;
+          p.end_heading = j;
+          p.offset = best_offset;
+          p.length = best->length();
+          p.cost = p.length;
+          p.curve = *best;
+          quadrant.push_back(std::move(p));
+        }
       }
+    };
+    std::vector<int> changes{0};
+    int c = 1;
+    for (; c <= m; c *= 2) changes.insert(changes.end(), {c, -c});
+    // And m itself: the sharpest turn. Without it a primitive of length L turns at most the
+    // largest power of two <= m, which can be nearly half of what radius rho allows (the bug trap's
+    // car, m = 15: 8 steps, an effective radius of 2.9 m for rho = 1.46 m, no room to turn about).
+    if (c / 2 != m) changes.insert(changes.end(), {m, -m});
+    add_family(length, changes);
+    if (options.short_length > 0.0) {
+      // Short primitives: straight on and the turns of one heading step that fit the curvature.
+      std::vector<int> short_changes{0};
+      if (options.short_length >= rho * step_angle) short_changes.insert(short_changes.end(), {1, -1});
+      add_family(options.short_length, short_changes);
     }
     // Quarter-turn rotations give the other headings exactly.
     std::vector<MotionPrimitive> forward;
@@ -204,15 +229,25 @@ public:
     }
     set.reverse_ = options.reverse;
     // One canonical order per heading, the same for headings a quarter turn apart: forward first,
-    // then by heading change (one primitive per direction and change).
-    for (auto& list : set.by_heading_)
-      std::sort(list.begin(), list.end(), [K](const MotionPrimitive& a, const MotionPrimitive& b) {
-        const auto change = [K](const MotionPrimitive& p) {
-          return std::remainder(static_cast<double>(p.end_heading - p.start_heading), static_cast<double>(K));
-        };
-        if (a.reverse != b.reverse) return !a.reverse;
-        return change(a) < change(b);
+    // then by heading change, then by length.
+    // (An index sort: std::sort moving the optional curves makes GCC 12 warn of uninitialised
+    // reads at -O1 and -Og.)
+    for (auto& list : set.by_heading_) {
+      const auto change = [K](const MotionPrimitive& p) {
+        return std::remainder(static_cast<double>(p.end_heading - p.start_heading), static_cast<double>(K));
+      };
+      std::vector<std::size_t> order(list.size());
+      for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+      std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        if (list[a].reverse != list[b].reverse) return !list[a].reverse;
+        if (change(list[a]) != change(list[b])) return change(list[a]) < change(list[b]);
+        return list[a].length < list[b].length;
       });
+      std::vector<MotionPrimitive> sorted;
+      sorted.reserve(list.size());
+      for (const std::size_t i : order) sorted.push_back(std::move(list[i]));
+      list = std::move(sorted);
+    }
     set.sample_poses();
     set.verify_ends(w);
     return set;
