@@ -142,7 +142,9 @@ def plan(
             integrator) ``"rrt-steer"``, ``"prm-steer"``, ``"rrt*-steer"`` (anytime); for chains of
             integrators of order 2 (the point mass) ``"lattice"`` (A* on the double-integrator
             lattice of Section 14.4.1); for any system ``"cell"`` (cell-based search, Figure
-            14.17: at most one vertex per cell of a cubical partition of X); for the simple car
+            14.17: at most one vertex per cell of a cubical partition of X), ``"cell-backward"`` (from
+            X_G in reverse time) and ``"cell-bidirectional"`` (from both ends, the gap closed by
+            the steering function where there is one); for the simple car
             (Dubins, Reeds-Shepp or continuous speeds) ``"lattice-primitives"`` (weighted A* or
             ARA* on a motion-primitive lattice over the world rasterised in the start's frame,
             Section 14.2.3; docs/planners.md).

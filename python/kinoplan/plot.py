@@ -62,6 +62,54 @@ def curve(
     return ax
 
 
+def primitives(
+    prims: Any,
+    heading: Optional[int] = 0,
+    ax: Optional[Any] = None,
+    grid: bool = True,
+    title: Optional[str] = None,
+) -> Any:
+    """Draw the motion primitives of a :class:`kinoplan.lattice.Primitives` set (Section 14.2.3).
+
+    Args:
+        prims: the primitive set.
+        heading: draw the primitives leaving this heading index (``None``: every heading's, which
+            shows the whole set's symmetry). Forward primitives solid, backward dashed; a dot at
+            each end cell's centre.
+        ax: matplotlib axes to draw on (a new figure's axes if omitted).
+        grid: draw the lattice's cell grid under them.
+        title: axes title (default: the set's size and parameters).
+
+    Returns:
+        The axes.
+    """
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        _, ax = plt.subplots()
+    headings = range(prims.headings) if heading is None else [heading]
+    r = prims.resolution
+    reach = 0
+    for k in headings:
+        for p in prims.from_heading(k):
+            poses = p.poses
+            style = "--" if p.reverse else "-"
+            color = "tab:red" if p.reverse else "tab:blue"
+            ax.plot(poses[:, 0], poses[:, 1], style, color=color, linewidth=0.9)
+            ax.plot([poses[-1, 0]], [poses[-1, 1]], ".", color=color, markersize=4)
+            reach = max(reach, abs(p.offset[0]), abs(p.offset[1]))
+    if grid and reach <= 60:
+        for i in range(-reach, reach + 2):
+            ax.axvline((i - 0.5) * r, color="0.9", linewidth=0.5, zorder=0)
+            ax.axhline((i - 0.5) * r, color="0.9", linewidth=0.5, zorder=0)
+    ax.set_aspect("equal", adjustable="datalim")
+    which = "all headings" if heading is None else f"heading {heading}"
+    ax.set_title(title or f"{len(prims)} primitives, K = {prims.headings}, r = {r:g} m, {which}")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    return ax
+
+
 # ---------------------------------------------------------------------------------------------
 # Scenarios
 # ---------------------------------------------------------------------------------------------

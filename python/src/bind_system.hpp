@@ -158,5 +158,6 @@ void bind_lagrangian_games(py::module_& systems, py::module_& games);
 void bind_curves(py::module_& curves);
 void bind_collision(py::module_& m);
 void bind_planners(py::module_& m);
+void bind_lattice(py::module_& lattice);
 
 }  // namespace kinoplan::python

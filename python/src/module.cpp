@@ -17,4 +17,6 @@ PYBIND11_MODULE(_core, m) {
   kinoplan::python::bind_curves(curves);
   kinoplan::python::bind_collision(m);
   kinoplan::python::bind_planners(m);
+  auto lattice = m.def_submodule("lattice", "Motion-primitive sets for (x, y, theta) lattices (Section 14.2.3).");
+  kinoplan::python::bind_lattice(lattice);
 }

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -71,12 +72,12 @@ inline kp::io::Scenario scenario_named(const std::string& spec) {
   return scenario;
 }
 
-// The options of the RDT tests: seed, no effective time limit (the iteration limit decides, so
+// The options of the RDT tests: seed, no time limit (the iteration limit decides, so
 // runs are deterministic), goal bias 0.1, Delta t = 0.5 s of RK4 steps h = 0.05 s.
 inline kp::planners::PlannerOptions rdt_test_options(std::uint64_t seed) {
   kp::planners::PlannerOptions options;
   options.seed = seed;
-  options.time_limit = 60.0;
+  options.time_limit = std::numeric_limits<double>::infinity();  // a loaded machine must not cut runs short
   options.max_iterations = 200000;
   options.goal_bias = 0.1;
   options.primitive_duration = 0.5;

@@ -141,6 +141,64 @@ TEST_CASE("Cell search refines its cells and Delta t until it solves", "[cell]")
   });
 }
 
+TEST_CASE("Backward and bidirectional cell search solve and their backward trees run in reverse time", "[cell]") {
+  // The Dubins car (the trees' gap closed by a Dubins maneuver), the tricycle (no steering
+  // function: the gap, less than a cell, is left to the re-simulation) and the continuous-speed
+  // car of the empty world, each backward and bidirectional.
+  const std::string spec = GENERATE(std::string("bug_trap"), std::string("bug_trap/tricycle"), std::string("empty"));
+  const auto direction = GENERATE(kp::planners::CellDirection::backward, kp::planners::CellDirection::bidirectional);
+  CAPTURE(spec, static_cast<int>(direction));
+  const kp::io::Scenario scenario = scenario_named(spec);
+  PlannerOptions options = cell_options();
+  options.max_refinements = 3;
+  on_car(scenario, [&](const auto& sys, const auto& checker) {
+    using S = std::decay_t<decltype(sys)>;
+    const typename S::State x0(scenario.start);
+    const auto result = kp::planners::cell_search(sys, checker, x0, scenario.goal, scenario.bounds, options, direction);
+    INFO(result.message << ", " << result.stats.nodes << " vertices, cost " << result.cost);
+    REQUIRE(result.exact);
+    check_plan(scenario, sys, checker, x0, result, options.step, false);
+    // The exported tree holds both: the backward tree's root is the centre of X_G (parent -1),
+    // and each backward edge, integrated forward in time from its vertex, reaches its parent.
+    const auto& tree = result.tree;
+    std::size_t back_root = 0;
+    for (std::size_t v = 1; v < tree.states.size(); ++v)
+      if (tree.parents[v] < 0) back_root = v;
+    REQUIRE(back_root > 0);
+    if (direction == kp::planners::CellDirection::backward) REQUIRE(back_root == 1);  // the forward tree is x_I
+    REQUIRE(manifold_gap(sys.topology(), tree.states[back_root], scenario.goal.center()) == 0.0);
+    kp::RK4 rk4;
+    double worst = 0.0;
+    for (std::size_t v = back_root + 1; v < tree.states.size(); ++v) {
+      const auto parent = static_cast<std::size_t>(tree.parents[v]);
+      REQUIRE(parent >= back_root);
+      const auto x = kp::advance(rk4, sys, typename S::State(tree.states[v]), tree.actions[v], tree.durations[v],
+                                 options.step);
+      worst = std::max(worst, manifold_gap(sys.topology(), x, tree.states[parent]));
+    }
+    REQUIRE(worst < 1e-6);
+  });
+}
+
+TEST_CASE("Bidirectional cell search by name, and a goal centre in collision", "[cell]") {
+  PlannerOptions options = cell_options();
+  const auto solved = [&](const kp::io::Scenario& scenario, const std::string& planner) {
+    return kp::planners::plan_scenario(scenario, planner, options, [](const auto&, const auto&, const auto& r) {
+      return std::make_pair(r.exact, r.message);
+    });
+  };
+  REQUIRE(solved(kp::io::builtin_scenario("bug_trap"), "cell-bidirectional").first);
+  REQUIRE(solved(kp::io::builtin_scenario("bug_trap"), "cell-backward").first);
+  kp::io::Scenario blocked = kp::io::builtin_scenario("bug_trap");
+  Eigen::VectorXd center = blocked.goal.center();
+  center << 10.0, 14.0, 0.0;  // on the trap's wall
+  blocked.goal = kp::Goal::box(center, *blocked.goal.tolerance(), blocked.goal.topology());
+  const auto [exact, message] = solved(blocked, "cell-backward");
+  REQUIRE_FALSE(exact);
+  REQUIRE(message == "the centre of X_G is not valid: no root for the backward search");
+  REQUIRE(solved(blocked, "cell-bidirectional").second == "cells exhausted");  // forward only: X_G is in the wall
+}
+
 TEST_CASE("Cell search refuses bad options and partitions too fine to number", "[cell]") {
   PlannerOptions options = cell_options();
   const auto run = [&](const std::string& name) {

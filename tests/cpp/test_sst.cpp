@@ -64,7 +64,9 @@ void plan_on(Planner planner, const kp::io::Scenario& scenario, const PlannerOpt
 PlannerOptions test_options(std::uint64_t seed) {
   PlannerOptions options;
   options.seed = seed;
-  options.time_limit = 60.0;  // the iteration limit decides (deterministic)
+  // No time limit: the iteration limit decides (deterministic, and immune to a loaded machine:
+  // the sanitizer build on a busy CI machine ran past 60 s).
+  options.time_limit = std::numeric_limits<double>::infinity();
   options.max_iterations = 300000;
   options.goal_bias = 0.05;
   options.primitive_duration = 0.5;

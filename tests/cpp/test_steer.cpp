@@ -320,7 +320,7 @@ void with_scenario(const std::string& spec, F&& f) {
 PlannerOptions options_for(std::uint64_t seed) {
   PlannerOptions o;
   o.seed = seed;
-  o.time_limit = 60.0;  // the iteration limit ends the runs (determinism)
+  o.time_limit = std::numeric_limits<double>::infinity();  // the iteration limit ends the runs (determinism)
   o.max_iterations = 4000;
   o.goal_bias = 0.05;
   o.stop_at_first_solution = true;

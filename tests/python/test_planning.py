@@ -25,6 +25,8 @@ CASES = {
     "rrt*-steer": "bug_trap",
     "lattice": "point_mass_polygons",
     "cell": "bug_trap",
+    "cell-backward": "bug_trap",
+    "cell-bidirectional": "bug_trap",
     "lattice-primitives": "bug_trap",
 }
 

@@ -28,6 +28,18 @@
 ///   2^k + 1 values per coordinate of a continuous U, as the resolution-complete RDT does), up to
 ///   max_refinements times.
 ///
+/// - Backward and bidirectional versions (Section 14.4.2: "backward and bidirectional versions of
+///   the search can be made"): a second tree grows from the centre of X_G by the reverse-time
+///   model (14.20), x' = -f(x, u), over the same cells; the smaller tree is expanded. The search
+///   ends when a new vertex lands in a cell that holds a vertex of the other tree (for the
+///   backward search, the forward tree is x_I alone): the plan is the forward tree's actions to
+///   its vertex, the exact steering maneuver between the two vertices when S has one
+///   (steering.hpp; otherwise the gap, less than a cell, is left open), and the backward tree's
+///   actions from its vertex to the centre of X_G, re-simulated from x_I and re-checked; when
+///   the open gap has carried the end out of X_G the search goes on, and the next vertex to
+///   arrive in that cell tries again. When the centre of X_G is
+///   not valid the backward search fails and the bidirectional one grows its forward tree only.
+///
 /// Deterministic (no randomness; ties in Q go to the older vertex).
 
 #include <Eigen/Core>
@@ -38,6 +50,7 @@
 #include <limits>
 #include <numbers>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -47,12 +60,22 @@
 #include "kinoplan/core/topology.hpp"
 #include "kinoplan/planners/common.hpp"
 #include "kinoplan/planners/extend.hpp"
+#include "kinoplan/planners/goal_steer.hpp"
 #include "kinoplan/planners/lattice.hpp"
 #include "kinoplan/planners/rdt.hpp"
 #include "kinoplan/planners/verify.hpp"
 #include "kinoplan/sim/integrators.hpp"
+#include "kinoplan/sim/simulate.hpp"
 
 namespace kinoplan::planners {
+
+/// The direction of a cell-based search (cell.hpp).
+enum class CellDirection {
+  forward,        ///< from x_I until X_G is reached (Figure 14.17)
+  backward,       ///< from the centre of X_G in reverse time (14.20) until x_I's cell is reached
+  bidirectional,  ///< both, until a cell holds a vertex of each
+};
+
 namespace detail {
 
 /// One run of the cell-based search of cell.hpp.
@@ -61,12 +84,13 @@ class CellSearchRun {
 public:
   using State = typename S::State;
   using Action = typename S::Action;
-  static constexpr const char* where = "cell";
 
   CellSearchRun(const S& sys, const Checker& checker, const State& start, const Goal& goal,
-                const collision::StateBounds& bounds, const PlannerOptions& options)
-      : sys_(sys), checker_(checker), goal_(goal), options_(options), clock_(options_), x0_(start),
-        topology_(sample_topology(sys.topology(), bounds, where)) {}
+                const collision::StateBounds& bounds, const PlannerOptions& options,
+                CellDirection direction = CellDirection::forward, const char* where = "cell")
+      : sys_(sys), reversed_(sys), checker_(checker), goal_(goal), options_(options), clock_(options_), x0_(start),
+        topology_(sample_topology(sys.topology(), bounds, where)), direction_(direction), where_(where),
+        bridge_(sys, checker, options_.step, direction != CellDirection::forward, where) {}
 
   PlanResult<S> run() {
     PlanResult<S> result;
@@ -75,17 +99,12 @@ public:
       why = search(level, result);
       if (result.exact || why != "cells exhausted") break;
     }
+    const auto& forward = sides_[0].vertices;
     if (!result.exact && best_vertex_ > 0)
-      approximate_solution(sys_, checker_, goal_, x0_, node_edges(vertices_, best_vertex_), options_.step, result,
-                           why);
+      approximate_solution(sys_, checker_, goal_, x0_, node_edges(forward, best_vertex_), options_.step, result, why);
     result.message = why;
-    stats_.nodes = static_cast<std::uint64_t>(vertices_.size());
-    result.tree = export_primitive_tree<S>(
-        sys_, options_.step, static_cast<int>(vertices_.size()),
-        [this](int v) { return vertices_[static_cast<std::size_t>(v)].state; },
-        [this](int v) { return vertices_[static_cast<std::size_t>(v)].parent; },
-        [this](int v) { return vertices_[static_cast<std::size_t>(v)].action; },
-        [this](int v) { return vertices_[static_cast<std::size_t>(v)].steps; });
+    stats_.nodes = static_cast<std::uint64_t>(forward.size() + sides_[1].vertices.size());
+    result.tree = export_tree();
     clock_.finish(result, stats_, best_distance_);
     return result;
   }
@@ -94,93 +113,199 @@ public:
   int cells_per_axis() const { return cells_; }
   /// The cell number of x at the last resolution (two states share a cell iff equal numbers).
   std::uint64_t cell_of(const State& x) const { return cell_key(x); }
-  /// The vertices of the last resolution's search graph.
+  /// The vertices of the last resolution's forward search graph.
   std::vector<State> vertex_states() const {
     std::vector<State> out;
-    for (const Vertex& v : vertices_) out.push_back(v.state);
+    for (const Vertex& v : sides_[0].vertices) out.push_back(v.state);
     return out;
   }
 
 private:
   struct Vertex {
     State state;
-    Action action;  // held along the edge from the parent
+    Action action;  // held along the edge from the parent (in reverse time on the backward side)
     int parent = -1;
     int steps = 0;  // the edge lasts steps * h
   };
+  // One search tree: side 0 grows forward from x_I, side 1 backward from the centre of X_G.
+  struct Side {
+    std::vector<Vertex> vertices;
+    FlatIndexMap visited;  // cell -> vertex
+    std::deque<int> queue;
+  };
 
   std::string search(int level, PlanResult<S>& result) {
-    vertices_.clear();
-    visited_.clear();
+    for (Side& side : sides_) {
+      side.vertices.clear();
+      side.visited.clear();
+      side.queue.clear();
+    }
     best_vertex_ = -1;
     cells_ = options_.cells_per_axis << level;
     check_cell_count();
-    const DiscreteTimeModel<Action> model = discrete_time_model(sys_, options_, level, where);
-    const int steps = model.steps;
-    path_.assign(static_cast<std::size_t>(steps + 1), x0_);
-    Vertex root;
-    root.state = x0_;
-    root.action = zero_vector<Action>(sys_.action_dim());
-    vertices_.push_back(root);
-    visited_.insert(cell_key(x0_), 0);
+    const DiscreteTimeModel<Action> model = discrete_time_model(sys_, options_, level, where_);
+    path_.assign(static_cast<std::size_t>(model.steps + 1), x0_);
     best_distance_ = std::min(best_distance_, goal_.distance(x0_));
     best_vertex_ = 0;
+    add_root(sides_[0], x0_);
     if (goal_.contains(x0_) && accept(0, result)) return "goal reached";
-    std::deque<int> queue{0};
-    RK4 integrator;
-    while (!queue.empty()) {
-      const std::string why = clock_.stop_reason(stats_, static_cast<std::uint64_t>(vertices_.size()), best_distance_);
+    if (direction_ != CellDirection::forward) {
+      State xg = zero_vector<State>(sys_.state_dim());
+      for (int i = 0; i < sys_.state_dim(); ++i) xg(i) = goal_.center()(i);
+      sys_.topology().normalize(xg);
+      // Without a valid centre the bidirectional search goes on forward only.
+      if (checker_.is_valid(xg)) {
+        add_root(sides_[1], xg);
+        const int w = sides_[1].visited.find(cell_key(x0_));
+        if (w >= 0 && connect(0, w, result)) return "goal reached";
+      } else if (direction_ == CellDirection::backward) {
+        return "the centre of X_G is not valid: no root for the backward search";
+      }
+    }
+    const bool forward = direction_ != CellDirection::backward;
+    const bool backward = !sides_[1].vertices.empty();
+    while (true) {
+      const std::string why = clock_.stop_reason(
+          stats_, static_cast<std::uint64_t>(sides_[0].vertices.size() + sides_[1].vertices.size()), best_distance_);
       if (!why.empty()) return why;
-      const int current = queue.front();
-      queue.pop_front();
+      const bool can_forward = forward && !sides_[0].queue.empty();
+      const bool can_backward = backward && !sides_[1].queue.empty();
+      if (!can_forward && !can_backward) return "cells exhausted";
+      // The smaller tree grows (as the bidirectional RDT does).
+      const bool forward_turn =
+          can_forward && (!can_backward || sides_[0].vertices.size() <= sides_[1].vertices.size());
       ++stats_.iterations;
-      // A copy: vertices_ grows (and may move) while x_cur's successors are added.
-      const State from = vertices_[static_cast<std::size_t>(current)].state;
-      for (const Action& u : model.fixed) {  // REACHED(x_cur)
-        path_[0] = from;
-        integrator.integrate(sys_, from, u, steps * options_.step, steps,
-                             [this](int k, const State& xk) { path_[static_cast<std::size_t>(k)] = xk; });
-        stats_.propagations += static_cast<std::uint64_t>(steps);
-        int kept = steps;
-        bool in_goal = false;
-        for (int k = 1; k <= steps; ++k) {
-          sys_.topology().normalize(path_[static_cast<std::size_t>(k)]);
-          if (!in_goal && goal_.contains(path_[static_cast<std::size_t>(k)])) {
-            kept = k;
-            in_goal = true;
-          }
+      const bool done = forward_turn ? expand<true>(sys_, model, result) : expand<false>(reversed_, model, result);
+      if (done) return "goal reached";
+    }
+  }
+
+  void add_root(Side& side, const State& x) {
+    Vertex root;
+    root.state = x;
+    root.action = zero_vector<Action>(sys_.action_dim());
+    side.vertices.push_back(root);
+    side.visited.insert(cell_key(x), 0);
+    side.queue.push_back(0);
+  }
+
+  // Expands the front of one side's queue: REACHED(x_cur) with each u of U_d over Delta t, in
+  // reverse time on the backward side. Returns whether a verified plan was found.
+  template <bool Forward, class Model>
+  bool expand(const Model& model_sys, const DiscreteTimeModel<Action>& model, PlanResult<S>& result) {
+    Side& side = sides_[Forward ? 0 : 1];
+    Side& other = sides_[Forward ? 1 : 0];
+    const int steps = model.steps;
+    const int current = side.queue.front();
+    side.queue.pop_front();
+    // A copy: the vertex array grows (and may move) while x_cur's successors are added.
+    const State from = side.vertices[static_cast<std::size_t>(current)].state;
+    RK4 integrator;
+    for (const Action& u : model.fixed) {  // REACHED(x_cur)
+      path_[0] = from;
+      integrator.integrate(model_sys, from, u, steps * options_.step, steps,
+                           [this](int k, const State& xk) { path_[static_cast<std::size_t>(k)] = xk; });
+      stats_.propagations += static_cast<std::uint64_t>(steps);
+      int kept = steps;
+      bool in_goal = false;
+      for (int k = 1; k <= steps; ++k) {
+        sys_.topology().normalize(path_[static_cast<std::size_t>(k)]);
+        if (Forward && !in_goal && goal_.contains(path_[static_cast<std::size_t>(k)])) {
+          kept = k;
+          in_goal = true;
         }
-        const State& x = path_[static_cast<std::size_t>(kept)];
-        if (!in_goal && (!in_bounds(x) || visited_.find(cell_key(x)) >= 0)) continue;
-        const int valid = valid_prefix(checker_, path_.data(), kept);
-        stats_.collision_checks += static_cast<std::uint64_t>(std::min(std::max(valid, 0) + 1, kept));
-        if (valid < kept) continue;
-        Vertex vertex;
-        vertex.state = x;
-        vertex.action = u;
-        vertex.parent = current;
-        vertex.steps = kept;
-        vertices_.push_back(vertex);
-        const int id = static_cast<int>(vertices_.size()) - 1;
+      }
+      const State& x = path_[static_cast<std::size_t>(kept)];
+      const std::uint64_t key = cell_key(x);
+      if (!in_goal && (!in_bounds(x) || side.visited.find(key) >= 0)) continue;
+      const int valid = valid_prefix(checker_, path_.data(), kept);
+      stats_.collision_checks += static_cast<std::uint64_t>(std::min(std::max(valid, 0) + 1, kept));
+      if (valid < kept) continue;
+      Vertex vertex;
+      vertex.state = x;
+      vertex.action = u;
+      vertex.parent = current;
+      vertex.steps = kept;
+      side.vertices.push_back(vertex);
+      const int id = static_cast<int>(side.vertices.size()) - 1;
+      if (Forward) {
         const double d = goal_.distance(x);
         if (d < best_distance_) {
           best_distance_ = d;
           best_vertex_ = id;
         }
         if (in_goal) {
-          if (accept(id, result)) return "goal reached";
+          if (accept(id, result)) return true;
           continue;  // rounding put the re-simulated plan just outside X_G: go on
         }
-        visited_.insert(cell_key(x), id);
-        queue.push_back(id);
       }
+      // The trees meet in a cell: the plan through both, its gap closed by the steering function
+      // when S has one, else left to the re-simulation. When the plan fails its re-check the
+      // vertex is kept out of the cells (the other tree covers this one), so that later arrivals
+      // in the cell, with other gaps, try again: a backward search meets x_I's cell only there.
+      const int w = other.visited.find(key);
+      if (w >= 0) {
+        if (Forward ? connect(id, w, result) : connect(w, id, result)) return true;
+        continue;
+      }
+      side.visited.insert(key, id);
+      side.queue.push_back(id);
     }
-    return "cells exhausted";
+    return false;
+  }
+
+  // The plan x_I -> forward vertex f, (bridge), backward vertex b -> centre of X_G, re-simulated
+  // from x_I and accepted when valid and ending in X_G.
+  bool connect(int f, int b, PlanResult<S>& result) {
+    const auto& fv = sides_[0].vertices;
+    const auto& bv = sides_[1].vertices;
+    auto controls = edge_controls(node_edges(fv, f), options_.step);
+    // The backward edge into w, integrated in reverse time from parent(w), is the motion from w to
+    // parent(w) under the same action forward in time: walk from b to the root.
+    std::vector<std::pair<Action, int>> back;
+    for (int w = b; bv[static_cast<std::size_t>(w)].parent >= 0; w = bv[static_cast<std::size_t>(w)].parent)
+      back.emplace_back(bv[static_cast<std::size_t>(w)].action, bv[static_cast<std::size_t>(w)].steps);
+    if (bridge_.enabled() && bridge_.attempt(fv[static_cast<std::size_t>(f)].state, bv[static_cast<std::size_t>(b)].state,
+                                             stats_))
+      bridge_.maneuver().append_to(controls);
+    controls.append(edge_controls(back, options_.step));
+    if (controls.empty()) return false;
+    return accept_controls(sys_, checker_, goal_, x0_, std::move(controls), options_.step, result, clock_.start(),
+                           options_, stats_);
   }
 
   bool accept(int v, PlanResult<S>& result) {
-    return accept_solution(sys_, checker_, goal_, x0_, node_edges(vertices_, v), options_.step, result, clock_.start(),
-                           options_, stats_);
+    return accept_solution(sys_, checker_, goal_, x0_, node_edges(sides_[0].vertices, v), options_.step, result,
+                           clock_.start(), options_, stats_);
+  }
+
+  // Both trees in one PlanTree: the forward tree's vertices, then the backward tree's (its root
+  // has parent -1 too; its swaths integrated in reverse time from the parent).
+  PlanTree<State, Action> export_tree() const {
+    const auto exported = [this](const auto& model, const Side& side) {
+      return export_primitive_tree<std::decay_t<decltype(model)>>(
+          model, options_.step, static_cast<int>(side.vertices.size()),
+          [&side](int v) { return side.vertices[static_cast<std::size_t>(v)].state; },
+          [&side](int v) { return side.vertices[static_cast<std::size_t>(v)].parent; },
+          [&side](int v) { return side.vertices[static_cast<std::size_t>(v)].action; },
+          [&side](int v) { return side.vertices[static_cast<std::size_t>(v)].steps; });
+    };
+    PlanTree<State, Action> tree = exported(sys_, sides_[0]);
+    if (sides_[1].vertices.empty()) return tree;
+    const PlanTree<State, Action> b = exported(reversed_, sides_[1]);
+    const int offset = static_cast<int>(tree.states.size());
+    const std::size_t swath_offset = tree.swath.size();
+    tree.swath_begin.pop_back();
+    for (std::size_t v = 0; v < b.states.size(); ++v) {
+      tree.states.push_back(b.states[v]);
+      tree.parents.push_back(b.parents[v] < 0 ? -1 : b.parents[v] + offset);
+      tree.actions.push_back(b.actions[v]);
+      tree.durations.push_back(b.durations[v]);
+      tree.swath_begin.push_back(b.swath_begin[v] + swath_offset);
+    }
+    tree.swath_begin.push_back(b.swath_begin.back() + swath_offset);
+    tree.swath.insert(tree.swath.end(), b.swath.begin(), b.swath.end());
+    return tree;
   }
 
   bool in_bounds(const State& x) const {
@@ -232,22 +357,25 @@ private:
   void check_cell_count() const {
     const double count = std::pow(static_cast<double>(cells_), topology_.dim());
     if (!(count < 1.8e19))
-      check::fail(where, "cells_per_axis^dim = " + std::to_string(cells_) + "^" + std::to_string(topology_.dim()) +
+      check::fail(where_, "cells_per_axis^dim = " + std::to_string(cells_) + "^" + std::to_string(topology_.dim()) +
                              " cells are too many to number (fewer cells per axis, or fewer refinements)");
   }
 
   const S& sys_;
+  ReversedSystem<S> reversed_;
   const Checker& checker_;
   const Goal& goal_;
   const PlannerOptions& options_;
   RunClock<S> clock_;
   State x0_;
   Topology topology_;
+  CellDirection direction_;
+  const char* where_;
+  SteeringShot<S, Checker> bridge_;  // closes the gap where the trees meet, when S can steer
   PlannerStats stats_;
   int cells_ = 0;
-  std::vector<Vertex> vertices_;
+  Side sides_[2];
   std::vector<State> path_;
-  FlatIndexMap visited_;
   int best_vertex_ = -1;
   double best_distance_ = std::numeric_limits<double>::infinity();
 };
@@ -255,15 +383,20 @@ private:
 }  // namespace detail
 
 /// The cell-based search of Figure 14.17 (see the file comment) from `start` to `goal` with cells
-/// over `bounds` (finite for the real coordinates). Throws kinoplan::invalid_argument for bad
-/// options, a start that is not valid, or a partition too fine to number.
+/// over `bounds` (finite for the real coordinates), forward, backward or in both directions.
+/// Throws kinoplan::invalid_argument for bad options, a start that is not valid, or a partition
+/// too fine to number.
 template <System S, class Checker>
 PlanResult<S> cell_search(const S& sys, const Checker& checker, const typename S::State& start, const Goal& goal,
-                          const collision::StateBounds& bounds, const PlannerOptions& options) {
+                          const collision::StateBounds& bounds, const PlannerOptions& options,
+                          CellDirection direction = CellDirection::forward) {
+  const char* where = direction == CellDirection::forward    ? "cell"
+                      : direction == CellDirection::backward ? "cell-backward"
+                                                             : "cell-bidirectional";
   PlannerOptions o = options;
   o.local_planner = LocalPlanner::best_control;  // U_d, not random controls
-  const typename S::State x0 = detail::checked_start(sys, checker, start, goal, o, "cell");
-  detail::CellSearchRun<S, Checker> run(sys, checker, x0, goal, bounds, o);
+  const typename S::State x0 = detail::checked_start(sys, checker, start, goal, o, where);
+  detail::CellSearchRun<S, Checker> run(sys, checker, x0, goal, bounds, o, direction, where);
   return run.run();
 }
 

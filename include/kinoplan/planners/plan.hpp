@@ -16,6 +16,8 @@
 ///   rrt*-steer    RRT* (Karaman-Frazzoli) with exact steering, anytime          steer.hpp
 ///   lattice       A* on the double-integrator lattice (14.23), Section 14.4.1   lattice.hpp
 ///   cell          cell-based search (Barraquand-Latombe), Figure 14.17           cell.hpp
+///   cell-backward cell-based search from X_G in reverse time (14.20)             cell.hpp
+///   cell-bidirectional  cell-based search from both ends, gap closed by steering cell.hpp
 ///   lattice-primitives  weighted A* / ARA* on a motion-primitive lattice over the
 ///                 rasterised world, simple car only (Section 14.2.3)         lattice_primitives.hpp
 ///
@@ -50,7 +52,7 @@ namespace kinoplan::planners {
 inline const std::vector<std::string>& planner_names() {
   static const std::vector<std::string> names = {"rrt", "rrt-random", "birrt", "rrt-rc", "sst", "est", "potential",
                                                  "rrt-steer", "prm-steer", "rrt*-steer", "lattice", "cell",
-                                                 "lattice-primitives"};
+                                                 "cell-backward", "cell-bidirectional", "lattice-primitives"};
   return names;
 }
 
@@ -151,6 +153,10 @@ PlanResult<S> plan(std::string_view planner, const S& sys, const Checker& checke
   if (planner == "potential") return potential(sys, checker, start, goal, sample_bounds, options);
   if (planner == "lattice") return lattice(sys, checker, start, goal, sample_bounds, options);
   if (planner == "cell") return cell_search(sys, checker, start, goal, sample_bounds, options);
+  if (planner == "cell-backward")
+    return cell_search(sys, checker, start, goal, sample_bounds, options, CellDirection::backward);
+  if (planner == "cell-bidirectional")
+    return cell_search(sys, checker, start, goal, sample_bounds, options, CellDirection::bidirectional);
   if (planner == "lattice-primitives") {
     if constexpr (std::is_same_v<S, systems::SimpleCar> && detail::PlanarWorldChecker<Checker>)
       return lattice_primitives(sys, checker, start, goal, sample_bounds, options);

@@ -1,6 +1,7 @@
 """Typing interface (.pyi) of the compiled extension kinoplan._core."""
 
 from . import curves as curves
+from . import lattice as lattice
 from . import games as games
 from . import systems as systems
 
