@@ -62,12 +62,26 @@ void plan_car(const kp::io::Scenario& scenario, const PlannerOptions& options, F
   });
 }
 
+// A run expected to fail: its message.
+std::string failure(const kp::io::Scenario& scenario, const PlannerOptions& options) {
+  std::string message;
+  kp::io::visit_checker(scenario, [&](const auto& sys, const auto& checker) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(sys)>, Car>) {
+      const auto r = kp::planners::lattice_primitives(sys, checker, Eigen::Vector3d(scenario.start), scenario.goal,
+                                                      scenario.bounds, options);
+      REQUIRE_FALSE(r.solved);
+      message = r.message;
+    }
+  });
+  return message;
+}
+
 }  // namespace
 
 TEST_CASE("lattice-primitives: plans the bug trap, the corridors and the empty world, valid in the polygonal world",
           "[lattice-primitives]") {
-  // (Not parallel_parking: its slot is 1.2 m longer than the car, and the lattice, whose
-  // shortest motions are 0.45 m long with 5-degree heading steps, exhausts without parking.)
+  // (Not parallel_parking: its slot is 1.2 m longer than the car, so the first lattice, r = 0.15 m,
+  // is exhausted and r is halved; the 4.5 s this takes at -O3 is too long for the sanitizer build.)
   const std::string spec = GENERATE(std::string("bug_trap"), std::string("bug_trap/reeds_shepp"),
                                     std::string("narrow_corridor/reeds_shepp"), std::string("empty"));
   CAPTURE(spec);
@@ -107,14 +121,7 @@ TEST_CASE("lattice-primitives: the resolution is refined until the goal's lattic
     REQUIRE_THAT(result.message, Contains("144 headings"));
   });
   options.max_refinements = 0;
-  kp::io::visit_checker(scenario, [&](const auto& sys, const auto& checker) {
-    if constexpr (std::is_same_v<std::decay_t<decltype(sys)>, Car>) {
-      const auto r = kp::planners::lattice_primitives(sys, checker, Eigen::Vector3d(scenario.start), scenario.goal,
-                                                      scenario.bounds, options);
-      REQUIRE_FALSE(r.solved);
-      REQUIRE_THAT(r.message, Contains("outside X_G at every resolution tried"));
-    }
-  });
+  REQUIRE_THAT(failure(scenario, options), Contains("outside X_G at every resolution tried"));
 }
 
 TEST_CASE("lattice-primitives: a gap closed by the coarse rasterisation opens when the cells are halved",
@@ -131,14 +138,7 @@ TEST_CASE("lattice-primitives: a gap closed by the coarse rasterisation opens wh
   PlannerOptions options = lattice_options();
   options.lattice_resolution = 0.6;
   options.max_refinements = 0;
-  kp::io::visit_checker(scenario, [&](const auto& sys, const auto& checker) {
-    if constexpr (std::is_same_v<std::decay_t<decltype(sys)>, Car>) {
-      const auto r = kp::planners::lattice_primitives(sys, checker, Eigen::Vector3d(scenario.start), scenario.goal,
-                                                      scenario.bounds, options);
-      REQUIRE_FALSE(r.solved);
-      REQUIRE(r.message == "lattice exhausted: no path");
-    }
-  });
+  REQUIRE(failure(scenario, options) == "lattice exhausted: no path");
   options.max_refinements = 2;
   plan_car(scenario, options, [](const Car&, const auto& result, double) {
     REQUIRE_THAT(result.message, Contains("r = 0.3 m"));

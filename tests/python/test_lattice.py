@@ -32,7 +32,7 @@ def test_primitives_end_on_the_lattice_and_beat_no_optimal_curve(name, reverse):
             assert p.poses[-1][:2] == pytest.approx(end[:2], abs=1e-9)
             assert math.remainder(p.poses[-1][2] - end[2], 2 * math.pi) == pytest.approx(0.0, abs=1e-9)
             # No path of the car between the two poses is shorter than the optimal curve.
-            assert p.length >= float(distance(start, end, radius=rho)) * (1 - 1e-9)
+            assert p.length >= float(distance(start, end, radius=rho)[0]) * (1 - 1e-9)
             assert p.curve is not None and p.curve.length == pytest.approx(p.length, rel=1e-12)
             assert p.cost == pytest.approx(p.length * (prims.reverse_cost if p.reverse else 1.0))
             # Consecutive poses at most r / 2 of arc apart.

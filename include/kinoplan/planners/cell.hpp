@@ -292,19 +292,7 @@ private:
     };
     PlanTree<State, Action> tree = exported(sys_, sides_[0]);
     if (sides_[1].vertices.empty()) return tree;
-    const PlanTree<State, Action> b = exported(reversed_, sides_[1]);
-    const int offset = static_cast<int>(tree.states.size());
-    const std::size_t swath_offset = tree.swath.size();
-    tree.swath_begin.pop_back();
-    for (std::size_t v = 0; v < b.states.size(); ++v) {
-      tree.states.push_back(b.states[v]);
-      tree.parents.push_back(b.parents[v] < 0 ? -1 : b.parents[v] + offset);
-      tree.actions.push_back(b.actions[v]);
-      tree.durations.push_back(b.durations[v]);
-      tree.swath_begin.push_back(b.swath_begin[v] + swath_offset);
-    }
-    tree.swath_begin.push_back(b.swath_begin.back() + swath_offset);
-    tree.swath.insert(tree.swath.end(), b.swath.begin(), b.swath.end());
+    append_tree(tree, exported(reversed_, sides_[1]));
     return tree;
   }
 

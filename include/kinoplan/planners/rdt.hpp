@@ -543,19 +543,7 @@ private:
   // swath runs from the parent toward w.
   PlanTree<State, Action> merged_tree() const {
     PlanTree<State, Action> t = forward_.tree().export_tree();
-    const PlanTree<State, Action> b = backward_.tree().export_tree();
-    const int offset = static_cast<int>(t.states.size());
-    const std::size_t swath_offset = t.swath.size();
-    t.swath_begin.pop_back();
-    for (std::size_t v = 0; v < b.states.size(); ++v) {
-      t.states.push_back(b.states[v]);
-      t.parents.push_back(b.parents[v] < 0 ? -1 : b.parents[v] + offset);
-      t.actions.push_back(b.actions[v]);
-      t.durations.push_back(b.durations[v]);
-      t.swath_begin.push_back(b.swath_begin[v] + swath_offset);
-    }
-    t.swath.insert(t.swath.end(), b.swath.begin(), b.swath.end());
-    t.swath_begin.push_back(t.swath.size());
+    append_tree(t, backward_.tree().export_tree());
     return t;
   }
 

@@ -193,6 +193,24 @@ PlanTree<typename S::State, typename S::Action> export_primitive_tree(const S& s
   return t;
 }
 
+/// Appends tree `b` to `t` (b's vertices after t's, its parents shifted, its root keeping parent
+/// -1): the bidirectional planners' two trees in one PlanTree.
+template <class State, class Action>
+void append_tree(PlanTree<State, Action>& t, const PlanTree<State, Action>& b) {
+  const int offset = static_cast<int>(t.states.size());
+  const std::size_t swath_offset = t.swath.size();
+  t.swath_begin.pop_back();
+  for (std::size_t v = 0; v < b.states.size(); ++v) {
+    t.states.push_back(b.states[v]);
+    t.parents.push_back(b.parents[v] < 0 ? -1 : b.parents[v] + offset);
+    t.actions.push_back(b.actions[v]);
+    t.durations.push_back(b.durations[v]);
+    t.swath_begin.push_back(b.swath_begin[v] + swath_offset);
+  }
+  t.swath.insert(t.swath.end(), b.swath.begin(), b.swath.end());
+  t.swath_begin.push_back(t.swath.size());
+}
+
 /// Throws (naming `where`) unless random controls can be drawn from the action set: U finite, or
 /// each coordinate of its box bounded or restricted to listed values (random_control, rdt.hpp).
 template <class Set>
