@@ -29,11 +29,6 @@ using io::ScenarioRobot;
 using io::ScenarioSystem;
 using io::ScenarioWorld;
 
-/// The Python `Robot`: planar bodies placed by the kinematics, or a rigid body in space.
-struct Robot {
-  ScenarioRobot robot;
-};
-
 py::module_ systems_module() { return py::module_::import("kinoplan._core").attr("systems"); }
 
 /// A bound system object as one of the scenario systems. Integrators is a wrapper type of

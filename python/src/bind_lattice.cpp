@@ -1,11 +1,17 @@
-// Python bindings of the motion-primitive sets of Section 14.2.3 (kinoplan.lattice.Primitives):
-// generated with the Dubins curves as the BVP solver, saved and loaded as SBPL .mprim files.
+// Python bindings of the motion-primitive lattices of Section 14.2.3 (kinoplan.lattice): primitive
+// sets (Dubins BVPs, SBPL .mprim files), occupancy grids, and the lattice planner over a map.
 
 #include <pybind11/numpy.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <optional>
 #include <string>
+#include <variant>
+#include <vector>
 
+#include <kinoplan/collision/occupancy.hpp>
+#include <kinoplan/planners/primitive_lattice.hpp>
 #include <kinoplan/planners/primitives.hpp>
 
 #include "bind_system.hpp"
@@ -17,6 +23,31 @@ namespace {
 using planners::MotionPrimitive;
 using planners::PrimitiveOptions;
 using planners::PrimitiveSet;
+using collision::OccupancyGrid;
+using planners::LatticePath;
+using planners::PrimitiveLattice;
+
+/// The rigid footprint of a planar Robot (one body at the pose q[0..2]).
+const collision::Footprint& rigid_footprint(const Robot& robot, const char* where) {
+  const auto* planar = std::get_if<collision::Robot2D>(&robot.robot);
+  if (!planar || planar->linkage() != collision::Linkage::rigid || planar->body_count() != 1)
+    check::fail(where, "robot must be one rigid planar body (Robot.circle, Robot.box or Robot.polygon)");
+  return planar->body(0);
+}
+
+Eigen::Vector3d pose3(const Eigen::VectorXd& q, const char* where, const char* name) {
+  check::dimension(q.size(), 3, where, name);
+  return {q(0), q(1), q(2)};
+}
+
+/// Rows from the bottom of the map: a NumPy array's row 0 is y's first cell row.
+OccupancyGrid grid_from_array(const py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>& occupied,
+                              double resolution, const Eigen::Vector2d& origin) {
+  if (occupied.ndim() != 2) check::fail("OccupancyGrid", "occupied must be a 2-D array (height, width)");
+  const auto h = static_cast<int>(occupied.shape(0)), w = static_cast<int>(occupied.shape(1));
+  std::vector<std::uint8_t> cells(occupied.data(), occupied.data() + occupied.size());
+  return OccupancyGrid(w, h, resolution, origin, std::move(cells));
+}
 
 Eigen::MatrixXd pose_matrix(const MotionPrimitive& p) {
   Eigen::MatrixXd out(static_cast<Eigen::Index>(p.poses.size()), 3);
@@ -47,6 +78,132 @@ One motion primitive of a lattice: from heading ``start_heading`` at a cell's ce
                ", offset=(" + std::to_string(p.offset.x()) + ", " + std::to_string(p.offset.y()) +
                "), length=" + check::format_number(p.length) + (p.reverse ? ", reverse" : "") + ")";
       });
+
+  py::class_<OccupancyGrid>(m, "OccupancyGrid", R"doc(
+An occupancy grid: cells of side ``resolution``, the lower-left corner of cell (0, 0) at
+``origin``; everything outside counts as occupied. ``occupied`` is a (height, width) array whose
+row j is the cells at y in [y0 + j r, y0 + (j + 1) r] (row 0 at the bottom: flip an image's rows).)doc")
+      .def(py::init(&grid_from_array), "occupied"_a, "resolution"_a, "origin"_a = Eigen::Vector2d::Zero())
+      .def_static(
+          "load_pgm",
+          [](const std::string& path, double resolution, const Eigen::Vector2d& origin, double free_threshold,
+             bool negate) { return OccupancyGrid::load_pgm(path, resolution, origin, free_threshold, negate); },
+          "path"_a, "resolution"_a, "origin"_a = Eigen::Vector2d::Zero(), "free_threshold"_a = 0.196,
+          "negate"_a = false,
+          "A ROS map_server image (PGM): a cell is free when its occupancy (255 - value) / 255 is below free_threshold.")
+      .def_static(
+          "from_world",
+          [](const collision::World2D& world, const Eigen::Vector2d& lower, const Eigen::Vector2d& upper,
+             double resolution) { return OccupancyGrid::from_world(world, lower, upper, resolution); },
+          "world"_a, "lower"_a, "upper"_a, "resolution"_a,
+          "The world rasterised over [lower, upper]: a cell is occupied when its square meets an obstacle.")
+      .def_property_readonly("width", &OccupancyGrid::width)
+      .def_property_readonly("height", &OccupancyGrid::height)
+      .def_property_readonly("resolution", &OccupancyGrid::resolution)
+      .def_property_readonly("origin", [](const OccupancyGrid& g) { return Eigen::Vector2d(g.origin()); })
+      .def_property_readonly(
+          "cells",
+          [](const OccupancyGrid& g) {
+            py::array_t<std::uint8_t> out({g.height(), g.width()});
+            std::copy(g.cells().begin(), g.cells().end(), out.mutable_data());
+            return out;
+          },
+          "(height, width) array, 1 = occupied, row 0 at the bottom")
+      .def("clearance", &OccupancyGrid::clearance, "i"_a, "j"_a,
+           "Distance from cell (i, j)'s centre to the nearest occupied (or outside) cell's centre.")
+      .def(
+          "footprint_free",
+          [](const OccupancyGrid& g, const Robot& robot, const Eigen::VectorXd& pose) {
+            const auto pieces = collision::convex_pieces(rigid_footprint(robot, "OccupancyGrid.footprint_free").shape());
+            const Eigen::Vector3d p = pose3(pose, "OccupancyGrid.footprint_free", "pose");
+            check::finite(p, "OccupancyGrid.footprint_free", "pose");
+            return g.footprint_free(pieces, p);
+          },
+          "robot"_a, "pose"_a, "Whether the robot at pose (x, y, theta) meets no occupied cell.");
+
+  py::class_<LatticePath>(m, "LatticePath", "The answer of MapPlanner.plan.")
+      .def_readonly("solved", &LatticePath::solved)
+      .def_readonly("message", &LatticePath::message)
+      .def_readonly("cost", &LatticePath::cost, "sum of the primitives' costs")
+      .def_readonly("length", &LatticePath::length, "path length (m)")
+      .def_property_readonly(
+          "states",
+          [](const LatticePath& p) {
+            Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor> out(static_cast<Eigen::Index>(p.states.size()), 3);
+            for (std::size_t i = 0; i < p.states.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = p.states[i].transpose();
+            return out;
+          },
+          "(N, 3) lattice states (cell i, cell j, heading k), start first")
+      .def_property_readonly(
+          "poses",
+          [](const LatticePath& p) {
+            Eigen::MatrixXd out(static_cast<Eigen::Index>(p.poses.size()), 3);
+            for (std::size_t i = 0; i < p.poses.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = p.poses[i].transpose();
+            return out;
+          },
+          "(M, 3) poses along the path in the map's frame")
+      .def_readonly("curves", &LatticePath::curves, "the primitives' curves in the map's frame (then the analytic one)")
+      .def_readonly("analytic", &LatticePath::analytic, "the last curve is an analytic expansion")
+      .def_property_readonly(
+          "improvements",
+          [](const LatticePath& p) {
+            py::list out;
+            for (const auto& i : p.improvements) out.append(py::make_tuple(i.seconds, i.cost, i.weight));
+            return out;
+          },
+          "(seconds, cost, weight) of each plan found (ARA*: several)")
+      .def_readonly("expansions", &LatticePath::expansions)
+      .def_readonly("generated", &LatticePath::generated)
+      .def_readonly("seconds", &LatticePath::seconds)
+      .def("__bool__", [](const LatticePath& p) { return p.solved; });
+
+  py::class_<PrimitiveLattice>(m, "MapPlanner", R"doc(
+A motion-primitive lattice over an occupancy grid for a rigid robot (Section 14.2.3, the planner of
+SBPL and Nav2's Smac lattice planner): weighted A* or ARA* with the max of a Dubins/Reeds-Shepp
+table and an obstacle-aware grid heuristic. Set up once per map (swaths, tables), then queried.
+
+Example::
+
+    grid = kp.lattice.OccupancyGrid.load_pgm("map.pgm", resolution=0.05)
+    prims = kp.lattice.Primitives.generate(turning_radius=0.8, reverse=True, headings=72, resolution=0.05)
+    planner = kp.lattice.MapPlanner(grid, prims, kp.Robot.box([0.9, 0.6]))
+    path = planner.plan([1.0, 1.0, 0.0], [20.0, 5.0, 1.57], weight=2.0)
+    path.poses, path.cost)doc")
+      .def(py::init([](const OccupancyGrid& grid, const PrimitiveSet& primitives, const Robot& robot, int table_cells,
+                       int grid_factor) {
+             return PrimitiveLattice(grid, primitives, rigid_footprint(robot, "MapPlanner"), table_cells, grid_factor);
+           }),
+           "grid"_a, "primitives"_a, "robot"_a, "table_cells"_a = 48, "grid_factor"_a = 0,
+           "Raises ValueError when the primitives' resolution is not the grid's, or for a robot that is not rigid.")
+      .def(
+          "plan",
+          [](PrimitiveLattice& lattice, const Eigen::VectorXd& start, const Eigen::VectorXd& goal, double weight,
+             double time_limit, bool anytime, double weight_step, bool analytic_expansion,
+             double goal_heading_tolerance, std::uint64_t max_expansions) {
+            planners::LatticeQueryOptions o;
+            o.weight = weight;
+            o.time_limit = time_limit;
+            o.anytime = anytime;
+            o.weight_step = weight_step;
+            o.analytic_expansion = analytic_expansion;
+            o.goal_heading_tolerance = goal_heading_tolerance;
+            o.max_expansions = max_expansions;
+            const Eigen::Vector3d a = pose3(start, "MapPlanner.plan", "start");
+            const Eigen::Vector3d b = pose3(goal, "MapPlanner.plan", "goal");
+            py::gil_scoped_release release;
+            return lattice.plan(a, b, o);
+          },
+          "start"_a, "goal"_a, py::kw_only(), "weight"_a = 1.0, "time_limit"_a = 10.0, "anytime"_a = false,
+          "weight_step"_a = 0.5, "analytic_expansion"_a = true, "goal_heading_tolerance"_a = 0.0,
+          "max_expansions"_a = 100'000'000,
+          R"doc(The least-cost lattice path (within `weight` of it) from the start's lattice state (its cell
+and nearest heading) to the goal's. anytime: ARA*, the weight lowered by weight_step after each
+plan down to 1 or the time limit (no analytic expansion). analytic_expansion: try the exact
+Dubins/Reeds-Shepp curve to the goal now and then (faster; the plan is then no longer the
+lattice's optimum). Raises ValueError for poses not finite or off the map, weight < 1, a
+non-positive time limit.)doc")
+      .def("state_free", &PrimitiveLattice::state_free, "state"_a, "Whether the robot at lattice state (i, j, k) is free.")
+      .def_property_readonly("primitives", &PrimitiveLattice::primitives, py::return_value_policy::reference_internal);
 
   py::class_<PrimitiveSet>(m, "Primitives", R"doc(
 A set of motion primitives for every heading of an (x, y, theta) lattice (Section 14.2.3): cells of

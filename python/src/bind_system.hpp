@@ -149,6 +149,12 @@ struct DirectAccess {
   }
 };
 
+/// The Python `Robot` (bind_collision.cpp): planar bodies placed by the kinematics, or a rigid
+/// body in space.
+struct Robot {
+  io::ScenarioRobot robot;
+};
+
 void bind_basic_systems(py::module_& systems);
 void bind_integrator_chains(py::module_& systems);
 void bind_newton_euler(py::module_& systems);

@@ -196,6 +196,7 @@ TEST_CASE("Bidirectional cell search by name, and a goal centre in collision", "
   const auto [exact, message] = solved(blocked, "cell-backward");
   REQUIRE_FALSE(exact);
   REQUIRE(message == "the centre of X_G is not valid: no root for the backward search");
+  options.cells_per_axis = 16;  // (a coarse partition: exhausting it is the point)
   REQUIRE(solved(blocked, "cell-bidirectional").second == "cells exhausted");  // forward only: X_G is in the wall
 }
 

@@ -1,7 +1,7 @@
 """Typing interface (.pyi) of the compiled kinoplan._core.lattice (the Python-facing module is
 kinoplan.lattice)."""
 
-from typing import List, Optional, Tuple
+from typing import Any, List, Optional, Tuple
 
 import numpy as np
 import numpy.typing as npt
@@ -72,3 +72,67 @@ class Primitives:
     def heading_angle(self, k: int) -> float:
         """theta_k = 2 pi k / K."""
     def __len__(self) -> int: ...
+
+class OccupancyGrid:
+    """An occupancy grid (row 0 of ``occupied`` at the bottom; outside counts as occupied)."""
+
+    def __init__(self, occupied: npt.ArrayLike, resolution: float, origin: npt.ArrayLike = ...) -> None: ...
+    @staticmethod
+    def load_pgm(path: str, resolution: float, origin: npt.ArrayLike = ..., free_threshold: float = 0.196,
+                 negate: bool = False) -> "OccupancyGrid":
+        """A ROS map_server PGM image."""
+    @staticmethod
+    def from_world(world: Any, lower: npt.ArrayLike, upper: npt.ArrayLike, resolution: float) -> "OccupancyGrid":
+        """A World2D rasterised conservatively over [lower, upper]."""
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
+    @property
+    def resolution(self) -> float: ...
+    @property
+    def origin(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def cells(self) -> npt.NDArray[np.uint8]:
+        """(height, width), 1 = occupied, row 0 at the bottom."""
+    def clearance(self, i: int, j: int) -> float:
+        """Distance from cell (i, j)'s centre to the nearest occupied (or outside) cell's centre."""
+    def footprint_free(self, robot: Any, pose: npt.ArrayLike) -> bool:
+        """Whether the rigid robot at pose meets no occupied cell."""
+
+class LatticePath:
+    """The answer of MapPlanner.plan (true when solved)."""
+
+    solved: bool
+    message: str
+    cost: float
+    length: float
+    analytic: bool
+    expansions: int
+    generated: int
+    seconds: float
+    @property
+    def states(self) -> npt.NDArray[np.int32]:
+        """(N, 3) lattice states (i, j, k)."""
+    @property
+    def poses(self) -> npt.NDArray[np.float64]:
+        """(M, 3) poses in the map's frame."""
+    @property
+    def curves(self) -> List[CurvePath]: ...
+    @property
+    def improvements(self) -> List[Tuple[float, float, float]]:
+        """(seconds, cost, weight) of each plan found."""
+    def __bool__(self) -> bool: ...
+
+class MapPlanner:
+    """A motion-primitive lattice over an occupancy grid for a rigid robot: weighted A* or ARA*."""
+
+    def __init__(self, grid: OccupancyGrid, primitives: Primitives, robot: Any, table_cells: int = 48,
+                 grid_factor: int = 0) -> None: ...
+    def plan(self, start: npt.ArrayLike, goal: npt.ArrayLike, *, weight: float = 1.0, time_limit: float = 10.0,
+             anytime: bool = False, weight_step: float = 0.5, analytic_expansion: bool = True,
+             goal_heading_tolerance: float = 0.0, max_expansions: int = 100000000) -> LatticePath:
+        """The lattice path from the start's lattice state to the goal's (ValueError for bad input)."""
+    def state_free(self, state: npt.ArrayLike) -> bool: ...
+    @property
+    def primitives(self) -> Primitives: ...
