@@ -30,7 +30,8 @@
 ///   heading).
 /// - The search: weighted A* (lattice_weight) with analytic expansion, or ARA* with
 ///   lattice_anytime; when the lattice is exhausted without a plan, r is halved (up to
-///   max_refinements times, Section 14.4.2's "resolution issues") while the time limit allows.
+///   max_refinements times, Section 14.4.2's "resolution issues") while the time limit allows and
+///   the grid stays within 16 million cells.
 /// - The plan: each primitive's curve (and the final analytic curve) held with u = (gear v,
 ///   +-phi_max or 0) for length / v (CarSteering::maneuver), so the cost is the duration.
 ///
@@ -126,7 +127,8 @@ PlanResult<systems::SimpleCar> lattice_primitives(const systems::SimpleCar& car,
   PlannerStats stats;
   const double rho = steering.radius();
   const double area = (upper - lower).prod();
-  const double coarsest = std::sqrt(area / 4.0e6);  // at most about 4 million cells
+  const double coarsest = std::sqrt(area / 4.0e6);  // at most about 4 million cells at first
+  const double max_cells = 16.0e6;                    // and 16 million after refinements
   double r = options.lattice_resolution;
   if (r <= 0.0) {
     if (goal.tolerance()) r = std::min((*goal.tolerance())(0), (*goal.tolerance())(1));
@@ -211,6 +213,10 @@ PlanResult<systems::SimpleCar> lattice_primitives(const systems::SimpleCar& car,
     }
     why = path.message;
     if (path.message != "lattice exhausted: no path" || refinements >= options.max_refinements) break;
+    if ((box_hi - box_lo).prod() / (0.25 * r * r) > max_cells) {
+      why += " (not refined: r = " + check::format_number(0.5 * r) + " m would make more than 16 million cells)";
+      break;
+    }
     r *= 0.5;
   }
   result.message = why;
