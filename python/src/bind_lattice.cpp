@@ -49,9 +49,11 @@ OccupancyGrid grid_from_array(const py::array_t<std::uint8_t, py::array::c_style
   return OccupancyGrid(w, h, resolution, origin, std::move(cells));
 }
 
-Eigen::MatrixXd pose_matrix(const MotionPrimitive& p) {
-  Eigen::MatrixXd out(static_cast<Eigen::Index>(p.poses.size()), 3);
-  for (std::size_t i = 0; i < p.poses.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = p.poses[i].transpose();
+/// An (N, 3) NumPy-ready matrix of N 3-vectors (poses, lattice states).
+template <class Scalar>
+Eigen::Matrix<Scalar, Eigen::Dynamic, 3, Eigen::RowMajor> rows(const std::vector<Eigen::Matrix<Scalar, 3, 1>>& v) {
+  Eigen::Matrix<Scalar, Eigen::Dynamic, 3, Eigen::RowMajor> out(static_cast<Eigen::Index>(v.size()), 3);
+  for (std::size_t i = 0; i < v.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = v[i].transpose();
   return out;
 }
 
@@ -70,7 +72,7 @@ One motion primitive of a lattice: from heading ``start_heading`` at a cell's ce
       .def_readonly("length", &MotionPrimitive::length, "arc length of the reference point (m)")
       .def_readonly("cost", &MotionPrimitive::cost, "length, times the reverse cost when backward")
       .def_readonly("reverse", &MotionPrimitive::reverse, "driven backward")
-      .def_property_readonly("poses", &pose_matrix,
+      .def_property_readonly("poses", [](const MotionPrimitive& p) { return rows(p.poses); },
                              "(N, 3) poses (x, y, theta) relative to the start cell's centre, at most r / 2 apart")
       .def_readonly("curve", &MotionPrimitive::curve, "the CurvePath it follows from (0, 0, theta_k), or None")
       .def("__repr__", [](const MotionPrimitive& p) {
@@ -128,19 +130,11 @@ row j is the cells at y in [y0 + j r, y0 + (j + 1) r] (row 0 at the bottom: flip
       .def_readonly("length", &LatticePath::length, "path length (m)")
       .def_property_readonly(
           "states",
-          [](const LatticePath& p) {
-            Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor> out(static_cast<Eigen::Index>(p.states.size()), 3);
-            for (std::size_t i = 0; i < p.states.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = p.states[i].transpose();
-            return out;
-          },
+          [](const LatticePath& p) { return rows(p.states); },
           "(N, 3) lattice states (cell i, cell j, heading k), start first")
       .def_property_readonly(
           "poses",
-          [](const LatticePath& p) {
-            Eigen::MatrixXd out(static_cast<Eigen::Index>(p.poses.size()), 3);
-            for (std::size_t i = 0; i < p.poses.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = p.poses[i].transpose();
-            return out;
-          },
+          [](const LatticePath& p) { return rows(p.poses); },
           "(M, 3) poses along the path in the map's frame")
       .def_readonly("curves", &LatticePath::curves, "the primitives' curves in the map's frame (then the analytic one)")
       .def_readonly("analytic", &LatticePath::analytic, "the last curve is an analytic expansion")

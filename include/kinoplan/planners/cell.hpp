@@ -262,9 +262,8 @@ private:
     auto controls = edge_controls(node_edges(fv, f), options_.step);
     // The backward edge into w, integrated in reverse time from parent(w), is the motion from w to
     // parent(w) under the same action forward in time: walk from b to the root.
-    std::vector<std::pair<Action, int>> back;
-    for (int w = b; bv[static_cast<std::size_t>(w)].parent >= 0; w = bv[static_cast<std::size_t>(w)].parent)
-      back.emplace_back(bv[static_cast<std::size_t>(w)].action, bv[static_cast<std::size_t>(w)].steps);
+    auto back = node_edges(bv, b);
+    std::reverse(back.begin(), back.end());
     if (bridge_.enabled() && bridge_.attempt(fv[static_cast<std::size_t>(f)].state, bv[static_cast<std::size_t>(b)].state,
                                              stats_))
       bridge_.maneuver().append_to(controls);

@@ -51,6 +51,7 @@
 #include "kinoplan/collision/shapes.hpp"
 #include "kinoplan/core/errors.hpp"
 #include "kinoplan/core/goal.hpp"
+#include "kinoplan/curves/path.hpp"
 #include "kinoplan/planners/common.hpp"
 #include "kinoplan/planners/primitive_lattice.hpp"
 #include "kinoplan/planners/primitives.hpp"
@@ -85,13 +86,8 @@ inline std::vector<collision::Shape2D> obstacles_and_walls(const std::vector<col
   return shapes;
 }
 
-/// The pose p (world frame) in the frame whose pose in the world is `frame`.
-inline Eigen::Vector3d to_frame(const Eigen::Vector3d& frame, const Eigen::Vector3d& p) {
-  const double c = std::cos(frame.z()), s = std::sin(frame.z());
-  const Eigen::Vector2d d = p.head<2>() - frame.head<2>();
-  return {c * d.x() + s * d.y(), -s * d.x() + c * d.y(), std::remainder(p.z() - frame.z(), 2.0 * std::numbers::pi)};
-}
-/// The inverse of to_frame.
+/// The pose p given in the frame whose pose in the world is `frame`, in the world frame (the
+/// inverse of curves::detail::relative_pose with scale 1).
 inline Eigen::Vector3d from_frame(const Eigen::Vector3d& frame, const Eigen::Vector3d& p) {
   const double c = std::cos(frame.z()), s = std::sin(frame.z());
   return {frame.x() + c * p.x() - s * p.y(), frame.y() + s * p.x() + c * p.y(),
@@ -144,12 +140,12 @@ PlanResult<systems::SimpleCar> lattice_primitives(const systems::SimpleCar& car,
   Eigen::Vector2d box_lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
   Eigen::Vector2d box_hi = -box_lo;
   for (const Eigen::Vector2d& corner : {lower, upper, Eigen::Vector2d(lower.x(), upper.y()), Eigen::Vector2d(upper.x(), lower.y())}) {
-    const Eigen::Vector3d p = detail::to_frame(x0, {corner.x(), corner.y(), 0.0});
+    const Eigen::Vector3d p = curves::detail::relative_pose(x0, {corner.x(), corner.y(), 0.0}, 1.0);
     box_lo = box_lo.cwiseMin(p.head<2>());
     box_hi = box_hi.cwiseMax(p.head<2>());
   }
   const Eigen::Vector3d goal_center(goal.center()(0), goal.center()(1), goal.center()(2));
-  const Eigen::Vector3d goal_local = detail::to_frame(x0, goal_center);
+  const Eigen::Vector3d goal_local = curves::detail::relative_pose(x0, goal_center, 1.0);
 
   std::string why = "lattice exhausted: no path";
   int refinements = 0;
