@@ -1,5 +1,6 @@
 # kinoplan-bench: side-by-side benchmarks against OMPL on the same problems.
-add_executable(kinoplan-bench main.cpp integrate.cpp curves.cpp collision.cpp nn.cpp plan.cpp lattice.cpp)
+add_executable(kinoplan-bench main.cpp integrate.cpp curves.cpp collision.cpp nn.cpp plan.cpp lattice.cpp
+                              integrator_lattice.cpp)
 target_link_libraries(kinoplan-bench PRIVATE kinoplan kinoplan_ompl kinoplan_project_flags)
 # collision.cpp's baseline calls FCL directly, on the solids of src/collision/fcl_solids.hpp.
 target_link_libraries(kinoplan-bench PRIVATE fcl)

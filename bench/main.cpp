@@ -1,6 +1,6 @@
 // kinoplan-bench: side-by-side benchmarks of kinoplan against established tools.
 //
-//   kinoplan-bench integrate|curves|collision|nn|lattice [--repeats N] [--scale X] [--json FILE] [--csv FILE] [--quiet]
+//   kinoplan-bench integrate|curves|collision|nn|lattice|integrator-lattice [--repeats N] [--scale X] [--json FILE] [--csv FILE] [--quiet]
 //   kinoplan-bench plan --suite cars|dynamics|all [...]   (bench/plan.cpp; `plan --help`)
 
 #include <cmath>
@@ -95,6 +95,8 @@ suites:
   nn            nearest-neighbour build and queries (SE(2), 6-D) vs OMPL's GNAT and a linear scan
   lattice       (x, y, theta) primitive lattice, 512 x 512 map, 72 headings: parking and corridor
                 queries vs OMPL's RRTConnect on ReedsSheppStateSpace (same map and footprint test)
+  integrator-lattice  the speed-adaptive (conveyor-belt) integrator lattice vs the uniform one,
+                point mass and triple integrator among polygons (Implementation 10)
   plan          planners on the scenario suites vs OMPL's control planners, with its own options:
                 `kinoplan-bench plan --help`
 
@@ -174,6 +176,8 @@ int main(int argc, char** argv) {
     rows = run_nn_suite(options);
   } else if (suite == "lattice") {
     rows = run_lattice_suite(options);
+  } else if (suite == "integrator-lattice") {
+    rows = run_integrator_lattice_suite(options);
   } else {
     usage_error("unknown suite '" + suite + "'");
   }

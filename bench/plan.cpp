@@ -78,7 +78,7 @@ suites:
   cars       parallel_parking (Reeds-Shepp car), bug_trap (Dubins car), narrow_corridor
              (differential drive), narrow_corridor/reeds_shepp (the same corridor, Reeds-Shepp car),
              parallel_parking_trailer
-  dynamics   point_mass_polygons, spacecraft_boxes (and second_order_car when built in)
+  dynamics   point_mass_polygons, point_mass_jerk, spacecraft_boxes (and second_order_car when built in)
   all        both
 
 options:
@@ -147,6 +147,7 @@ const std::vector<ScenarioSetup>& setup_table() {
       {"parallel_parking_trailer", "parallel_parking_trailer", "", 0.5, 0.05, 0.1},
       {"second_order_car", "second_order_car", "", 0.5, 0.05, 0.1},
       {"point_mass_polygons", "point_mass_polygons", "", 0.5, 0.05, 0.1},
+      {"point_mass_jerk", "point_mass_jerk", "", 1.0, 0.1, 0.1},
       {"spacecraft_boxes", "spacecraft_boxes", "", 1.0, 0.1, 0.1},
   };
   return table;
@@ -160,6 +161,7 @@ std::vector<std::string> suite_scenarios(const std::string& suite) {
   if (std::find(builtin.begin(), builtin.end(), "second_order_car") != builtin.end())
     dynamics.push_back("second_order_car");
   dynamics.push_back("point_mass_polygons");
+  dynamics.push_back("point_mass_jerk");
   dynamics.push_back("spacecraft_boxes");
   if (suite == "cars") return cars;
   if (suite == "dynamics") return dynamics;

@@ -140,8 +140,9 @@ def plan(
             anytime), ``"est"``, ``"potential"`` (randomized potential field), and for systems
             with an exact steering function (Dubins, Reeds-Shepp, Balkcom-Mason, double
             integrator) ``"rrt-steer"``, ``"prm-steer"``, ``"rrt*-steer"`` (anytime); for chains of
-            integrators of order 2 (the point mass) ``"lattice"`` (A* on the double-integrator
-            lattice of Section 14.4.1); for any system ``"cell"`` (cell-based search, Figure
+            integrators of order 1 to 3 (the point mass, the triple integrator) ``"lattice"`` (A* on the
+            integrator lattice of Section 14.4.1 and Exercise 2; ``lattice_subdivisions=M`` makes
+            the speed-adaptive lattice of Implementation 10); for any system ``"cell"`` (cell-based search, Figure
             14.17: at most one vertex per cell of a cubical partition of X), ``"cell-backward"`` (from
             X_G in reverse time) and ``"cell-bidirectional"`` (from both ends, the gap closed by
             the steering function where there is one); for the simple car
@@ -168,7 +169,8 @@ def plan(
             planners: ``stop_at_first_solution``; steering planners: ``max_edge_duration``; EST:
             ``density_cell_size``; birrt: ``connection_tolerance``; rrt-rc:
             ``resolution_iterations``, ``max_models``; lattice: ``lattice_search`` (0 A*, 1 Dijkstra,
-            2 breadth-first), ``max_refinements``; cell: ``cells_per_axis``, ``max_refinements``;
+            2 breadth-first), ``max_refinements``, ``lattice_subdivisions`` (1: uniform; M > 1: the
+            speed-adaptive lattice, steps down to Delta t / M); cell: ``cells_per_axis``, ``max_refinements``;
             lattice-primitives: ``lattice_headings`` (a multiple of 4), ``lattice_resolution`` (m,
             0: automatic), ``lattice_weight`` (>= 1), ``lattice_reverse_cost`` (>= 1),
             ``lattice_anytime``, ``max_refinements``.

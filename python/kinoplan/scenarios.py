@@ -250,9 +250,9 @@ def maze(seed: int = 3, cells: int = 8) -> Dict[str, Any]:
         20.0)
 
 
-def point_mass_polygons() -> Dict[str, Any]:
-    """A point mass (two double integrators) among polygons (Implementation 11, L2773)."""
-    obstacles = [
+def _polygons_world() -> List[Dict[str, Any]]:
+    """The obstacles of point_mass_polygons and point_mass_jerk."""
+    return [
         _polygon([(4, 2), (8, 2), (8, 3), (5, 3), (5, 7), (4, 7)]),           # an L
         _polygon([(10, 6), (14, 5), (12, 9)]),                                 # a triangle
         _polygon([(2, 10), (7, 10), (7, 14), (6, 14), (6, 11), (3, 11), (3, 14), (2, 14)]),  # a U
@@ -260,6 +260,11 @@ def point_mass_polygons() -> Dict[str, Any]:
         _polygon([(9, 13), (11, 13), (11, 19), (9, 19)]),                     # a slab
         _box([15.0, 2.5], [2.0, 3.0], 0.5),
     ]
+
+
+def point_mass_polygons() -> Dict[str, Any]:
+    """A point mass (two double integrators) among polygons (Implementation 11, L2773)."""
+    obstacles = _polygons_world()
     return _scenario(
         "point_mass_polygons", "A point mass in the plane, two independent double integrators (Example 13.4 with "
         "k = 2, n = 2; Implementation 11), a disc of radius 0.3 among polygons, from rest to rest with speeds "
@@ -271,6 +276,22 @@ def point_mass_polygons() -> Dict[str, Any]:
         {"center": [18.5, 18.5, 0.0, 0.0], "tolerance": [0.5, 0.5, 0.5, 0.5]},
         {"lower": [0.0, 0.0, -2.0, -2.0], "upper": [20.0, 20.0, 2.0, 2.0]},
         10.0)
+
+
+def point_mass_jerk() -> Dict[str, Any]:
+    """The triple integrator (a jerk-limited point mass, Exercise 2 of Chapter 14) among the polygons of
+    point_mass_polygons."""
+    return _scenario(
+        "point_mass_jerk", "The world of point_mass_polygons for the triple integrator (q''' = u per axis, "
+        "|u_i| <= 1; Exercise 2 of Chapter 14): a disc of radius 0.3 among polygons, from rest to rest with speeds "
+        "and accelerations bounded by 2 per axis.",
+        {"type": "Integrators", "parameters": {"order": 3, "dim": 2, "u_max": 1.0}},
+        {"type": "translating", "body": _circle([0.0, 0.0], 0.3)},
+        {"dimension": 2, "obstacles": _polygons_world()},
+        [1.5, 1.5, 0.0, 0.0, 0.0, 0.0],
+        {"center": [18.5, 18.5, 0.0, 0.0, 0.0, 0.0], "tolerance": [0.5, 0.5, 0.5, 0.5, 0.5, 0.5]},
+        {"lower": [0.0, 0.0, -2.0, -2.0, -2.0, -2.0], "upper": [20.0, 20.0, 2.0, 2.0, 2.0, 2.0]},
+        20.0)
 
 
 def spacecraft_boxes() -> Dict[str, Any]:
@@ -344,6 +365,7 @@ GENERATORS: Dict[str, Callable[..., Dict[str, Any]]] = {
     "second_order_car": second_order_car,
     "maze": maze,
     "point_mass_polygons": point_mass_polygons,
+    "point_mass_jerk": point_mass_jerk,
     "spacecraft_boxes": spacecraft_boxes,
     "two_link_arm": two_link_arm,
 }

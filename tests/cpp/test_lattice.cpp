@@ -66,6 +66,41 @@ double rest_to_rest_time(double d, double a, double v_max) {
   return 2.0 * std::sqrt(d / a);
 }
 
+// The triple integrator in the plane (q''' = u, |u_i| <= 1; Exercise 2) in the empty world of
+// point_mass_polygons' robot: bounds [0, 20] on positions, |q'_i| <= 2, |q''_i| <= 2; from `start`
+// (positions, at rest) to a box of half-widths `position` and `rate` (speed and acceleration).
+kp::io::Scenario free_triple_integrator(const Eigen::Vector2d& start, const Eigen::Vector2d& goal, double position,
+                                        double rate) {
+  kp::io::Scenario scenario = kp::io::builtin_scenario("point_mass_polygons");
+  scenario.world = std::make_shared<kp::collision::World2D>();
+  scenario.system = kp::systems::IntegratorChain<>(3, 2, 1.0);
+  scenario.start = Eigen::VectorXd::Zero(6);
+  scenario.start.head(2) = start;
+  Eigen::VectorXd center = Eigen::VectorXd::Zero(6), tolerance(6);
+  center.head(2) = goal;
+  tolerance << position, position, rate, rate, rate, rate;
+  scenario.goal = kp::Goal::box(center, tolerance, kp::Topology(6));
+  scenario.bounds.lower = Eigen::VectorXd(6);
+  scenario.bounds.upper = Eigen::VectorXd(6);
+  scenario.bounds.lower << 0.0, 0.0, -2.0, -2.0, -2.0, -2.0;
+  scenario.bounds.upper << 20.0, 20.0, 2.0, 2.0, 2.0, 2.0;
+  return scenario;
+}
+
+template <class F>
+void on_chain(const kp::io::Scenario& scenario, F&& f) {
+  with_checker(scenario, [&](const auto& sys, const auto& checker) {
+    using S = std::decay_t<decltype(sys)>;
+    if constexpr (std::is_same_v<S, kp::systems::IntegratorChain<>>) f(sys, checker);
+    else FAIL("the triple integrator should be the dynamic-size chain");
+  });
+}
+
+// Minimum time of a rest-to-rest motion of the triple integrator over distance d with |u| <= j
+// and no bound on speed or acceleration (Pontryagin: bang-bang with two switches, u = +j, -j, +j
+// for tau, 2 tau, tau; the motion covers 2 j tau^3).
+double triple_rest_to_rest_time(double d, double j) { return 4.0 * std::cbrt(std::abs(d) / (2.0 * j)); }
+
 }  // namespace
 
 TEST_CASE("double_integrator_min_time is the bang-bang time of Example 15.4", "[lattice]") {
@@ -286,16 +321,214 @@ TEST_CASE("The lattice refines Delta t until it passes a gap the first resolutio
   });
 }
 
+TEST_CASE("The triple-integrator lattice's vertices are those of (14.23') and of brute-force action sequences",
+          "[lattice]") {
+  // Exercise 2: from rest, derivative j of an axis is c_j a dt^(3-j) / (3-j)! with integer c_j.
+  // Breadth-first: the root's expansion then the 8 vertices of stage 1 make the vertices of
+  // stages 0-2; brute force: every sequence of at most two actions of {-1, 0, 1}^2, integrated
+  // by Taylor's formula written out here.
+  const double dt = 0.5;
+  const kp::io::Scenario scenario =
+      free_triple_integrator(Eigen::Vector2d(9.0, 9.0), Eigen::Vector2d(18.0, 18.0), 0.1, 0.1);
+  PlannerOptions options = lattice_options(dt, 2);
+  options.max_iterations = 9;
+  on_chain(scenario, [&](const auto& sys, const auto& checker) {
+    using Chain = std::decay_t<decltype(sys)>;
+    kp::planners::detail::LatticeRun<Chain, std::decay_t<decltype(checker)>> run(
+        sys, checker, typename Chain::State(scenario.start), scenario.goal, scenario.bounds, options);
+    const auto result = run.run();
+    REQUIRE(result.message == "iteration limit");
+    const std::array<double, 3> unit = {dt * dt * dt / 6.0, dt * dt / 2.0, dt};
+    // Compared on a grid of 1e-9 (the unit dt^3 / 6 is not a binary fraction: the two ways of
+    // computing a state round differently).
+    const auto grid = [](const auto& x) {
+      std::vector<long long> k;
+      for (int c = 0; c < 6; ++c) k.push_back(std::llround(x[c] * 1e9));
+      return k;
+    };
+    std::set<std::vector<long long>> found;
+    const auto vertices = run.lattice_states();
+    for (const auto& [x, index] : vertices) {
+      for (int i = 0; i < 2; ++i)
+        for (int j = 0; j < 3; ++j)
+          REQUIRE(x(2 * j + i) == (j == 0 ? scenario.start(i) : 0.0) + index(2 * j + i) * unit[static_cast<std::size_t>(j)]);
+      found.insert(grid(x));
+    }
+    REQUIRE(found.size() == vertices.size());
+    const auto step = [&](std::vector<double> x, int sx, int sy) {
+      const std::array<int, 2> s = {sx, sy};
+      for (int i = 0; i < 2; ++i) {
+        const double q = x[static_cast<std::size_t>(i)], v = x[static_cast<std::size_t>(2 + i)],
+                     a = x[static_cast<std::size_t>(4 + i)], u = s[static_cast<std::size_t>(i)];
+        x[static_cast<std::size_t>(i)] = q + v * dt + a * dt * dt / 2.0 + u * dt * dt * dt / 6.0;
+        x[static_cast<std::size_t>(2 + i)] = v + a * dt + u * dt * dt / 2.0;
+        x[static_cast<std::size_t>(4 + i)] = a + u * dt;
+      }
+      return x;
+    };
+    std::set<std::vector<long long>> expected;
+    const std::vector<double> x1 = {9.0, 9.0, 0.0, 0.0, 0.0, 0.0};
+    expected.insert(grid(x1));
+    for (int a = -1; a <= 1; ++a)
+      for (int b = -1; b <= 1; ++b) {
+        const auto y = step(x1, a, b);
+        expected.insert(grid(y));
+        for (int c = -1; c <= 1; ++c)
+          for (int d = -1; d <= 1; ++d) expected.insert(grid(step(y, c, d)));
+      }
+    // Per axis, (c_0, c_1, c_2) -> (c_0 + 3 c_1 + 3 c_2 + s, c_1 + 2 c_2 + s, c_2 + s): two
+    // actions from 0 reach 9 distinct triples (no two sequences coincide: c_2 = s_1 + s_2 and
+    // c_1 = 3 s_1 + s_2 determine them), 81 in the plane, the root and stage 1 among them.
+    REQUIRE(expected.size() == 81);
+    REQUIRE(found == expected);
+  });
+}
+
+TEST_CASE("The triple-integrator lattice's plan time approaches the minimum time as Delta t shrinks", "[lattice]") {
+  // From (2, 2) at rest to (6, 2) at rest along x; the y axis is held by its bounds (|y'| and
+  // |y''| bounded by 0), so the search is that of one triple integrator. 4 m with |u| <= 1 take
+  // 4 (4 / 2)^(1/3) = 5.04 s, with peak acceleration tau = 1.26 and peak speed tau^2 = 1.59
+  // inside the bounds (2 and 2), so the unbounded bang-bang time is the minimum. The goal box
+  // (0.02 in position, speed and acceleration) lets a plan arrive a little early: braking from
+  // 0.02 m/s and 0.02 m/s^2 takes well under 0.1 s.
+  kp::io::Scenario scenario =
+      free_triple_integrator(Eigen::Vector2d(2.0, 2.0), Eigen::Vector2d(6.0, 2.0), 0.02, 0.02);
+  for (const int pinned : {3, 5}) scenario.bounds.lower(pinned) = scenario.bounds.upper(pinned) = 0.0;
+  const double optimum = triple_rest_to_rest_time(4.0, 1.0);
+  REQUIRE(optimum == Approx(4.0 * std::cbrt(2.0)).epsilon(1e-14));
+  std::vector<double> ratios;
+  on_chain(scenario, [&](const auto& sys, const auto& checker) {
+    using Chain = std::decay_t<decltype(sys)>;
+    for (const double dt : {1.0, 0.5, 0.25}) {
+      const PlannerOptions options = lattice_options(dt);
+      const auto result =
+          kp::planners::lattice(sys, checker, typename Chain::State(scenario.start), scenario.goal, scenario.bounds, options);
+      INFO("Delta t " << dt << ": " << result.message << ", cost " << result.cost << ", "
+                      << result.stats.iterations << " expansions");
+      REQUIRE(result.exact);
+      check_plan(scenario, sys, checker, typename Chain::State(scenario.start), result, options.step, false);
+      // Never faster than the optimum into the box: within the box's tolerance of the
+      // optimum to its centre (a generous 0.1 s: braking the last 0.02 of 4 m and 0.02 m/s).
+      REQUIRE(result.cost >= optimum - 0.1);
+      ratios.push_back(result.cost / optimum);
+      WARN("triple-integrator lattice, Delta t = " << dt << ": plan time " << result.cost << ", ratio to the minimum "
+                                                   << result.cost / optimum << ", " << result.stats.iterations
+                                                   << " expansions, " << result.stats.nodes << " vertices, "
+                                                   << result.time << " s");
+    }
+  });
+  // Halving Delta t keeps the coarser lattice (its units divide by 8, 4, 2 and two fine steps of
+  // one action are one coarse step): the ratio falls toward 1.
+  REQUIRE(ratios[2] < ratios[0]);
+  REQUIRE(ratios[2] <= ratios[1] + 1e-9);
+}
+
+TEST_CASE("The speed-adaptive lattice keeps its vertices exact and its edges near one length", "[lattice]") {
+  // Implementation 10 on the point mass: M = 4 subdivisions of Delta t = 1. Every vertex lies on
+  // the fine lattice of delta = 1/4 ((14.23) with delta), every lattice edge lasts a whole number
+  // of deltas, and its length (measured on its closed-form arc, sampled at 1/64 of its duration)
+  // stays within the target: the length bound of a full step at one speed unit, 1.5 |a| dt^2
+  // (|a| = sqrt 2). The uniform lattice of Delta t = 1 on the same query has edges up to
+  // 2.83 + 0.71 = 3.5 m (|q'| up to 2 sqrt 2), twice as long.
+  const kp::io::Scenario scenario = kp::io::builtin_scenario("point_mass_polygons");
+  const double dt = 1.0, delta = 0.25, target = 1.5 * std::sqrt(2.0) * dt * dt;
+  // The goal connections (two pieces) end at the goal's centre; the start is at rest, on the
+  // lattice. Every other edge is a lattice edge of one piece.
+  const auto is_connection = [&](const auto& x) { return (x - scenario.goal.center()).isZero(0.0); };
+  const auto longest_edge = [&](const auto& tree, double& shortest) {
+    double longest = 0.0;
+    shortest = std::numeric_limits<double>::infinity();
+    for (std::size_t v = 1; v < tree.states.size(); ++v) {
+      if (is_connection(tree.states[v])) continue;
+      const auto& from = tree.states[static_cast<std::size_t>(tree.parents[v])];
+      const auto& u = tree.actions[v];
+      const double T = tree.durations[v];
+      double length = 0.0;
+      Eigen::Vector2d previous = from.head(2);
+      for (int k = 1; k <= 64; ++k) {
+        const double t = T * k / 64.0;
+        const Eigen::Vector2d q = from.head(2) + from.tail(2) * t + 0.5 * u * t * t;
+        length += (q - previous).norm();
+        previous = q;
+      }
+      longest = std::max(longest, length);
+      shortest = std::min(shortest, length);
+    }
+    return longest;
+  };
+  on_point_mass(scenario, [&](const auto& sys, const auto& checker) {
+    PlannerOptions options = lattice_options(dt);
+    options.step = 0.125;
+    options.lattice_subdivisions = 4;
+    kp::planners::detail::LatticeRun<PointMass, std::decay_t<decltype(checker)>> run(
+        sys, checker, PointMass::State(scenario.start), scenario.goal, scenario.bounds, options);
+    const auto adaptive = run.run();
+    INFO(adaptive.message << ", cost " << adaptive.cost);
+    REQUIRE(adaptive.exact);
+    check_plan(scenario, sys, checker, PointMass::State(scenario.start), adaptive, options.step, false);
+    REQUIRE(run.fine_step() == delta);
+    for (const auto& [x, index] : run.lattice_states())
+      for (int i = 0; i < 2; ++i) {
+        REQUIRE(x(i) == scenario.start(i) + index(i) * 0.5 * delta * delta);
+        REQUIRE(x(2 + i) == index(2 + i) * delta);
+      }
+    // Every lattice edge lasts m delta, m in [1, 4].
+    const auto& tree = adaptive.tree;
+    std::set<int> multiples;
+    for (std::size_t v = 1; v < tree.states.size(); ++v) {
+      if (is_connection(tree.states[v])) continue;
+      const double m = tree.durations[v] / delta;
+      REQUIRE(std::abs(m - std::round(m)) < 1e-12);
+      REQUIRE((std::round(m) >= 1.0 && std::round(m) <= 4.0));
+      multiples.insert(static_cast<int>(std::round(m)));
+    }
+    // Full steps at low speed; at the top speed 2 sqrt 2, m = 3 gives 2.12 + 0.40 > target and
+    // m = 2 gives 1.41 + 0.18: half steps.
+    REQUIRE(multiples == std::set<int>{2, 3, 4});
+    double shortest_adaptive = 0.0, shortest_uniform = 0.0;
+    const double adaptive_longest = longest_edge(tree, shortest_adaptive);
+    options.lattice_subdivisions = 1;
+    const auto uniform =
+        kp::planners::lattice(sys, checker, PointMass::State(scenario.start), scenario.goal, scenario.bounds, options);
+    REQUIRE(uniform.exact);
+    const double uniform_longest = longest_edge(uniform.tree, shortest_uniform);
+    WARN("point_mass_polygons, Delta t 1: uniform edges " << shortest_uniform << " to " << uniform_longest
+                                                          << " m, plan time " << uniform.cost << "; adaptive (M = 4) "
+                                                          << shortest_adaptive << " to " << adaptive_longest
+                                                          << " m, plan time " << adaptive.cost);
+    // Each adaptive edge's length is at most its length bound, which the step keeps within
+    // the target (a step of delta always can: 2 sqrt 2 / 4 + sqrt 2 / 32 < target).
+    // The uniform lattice's longest edges cruise at the speed bound (2, 2) for Delta t.
+    REQUIRE(adaptive_longest <= target + 1e-9);
+    REQUIRE(uniform_longest == Approx(2.0 * std::sqrt(2.0)).epsilon(1e-6));
+  });
+}
+
 TEST_CASE("The lattice refuses what it cannot plan, with clear messages", "[lattice]") {
   const kp::io::Scenario point_mass = kp::io::builtin_scenario("point_mass_polygons");
   PlannerOptions options = lattice_options(0.5);
   REQUIRE_THROWS_WITH(kp::planners::plan_scenario(kp::io::builtin_scenario("bug_trap"), "lattice", options,
                                                   [](const auto&, const auto&, const auto&) { return 0; }),
-                      Contains("lattice: the double-integrator lattice applies to chains of integrators of order 2"));
+                      Contains("lattice: the integrator lattice applies to chains of integrators (Integrators) of order 1 to 3"));
   options.lattice_search = 3;
   REQUIRE_THROWS_WITH(kp::planners::plan_scenario(point_mass, "lattice", options,
                                                   [](const auto&, const auto&, const auto&) { return 0; }),
                       Contains("lattice: lattice_search must be 0 (A*), 1 (Dijkstra) or 2 (breadth-first), got 3"));
+  options = lattice_options(0.5);
+  options.lattice_subdivisions = 0;
+  REQUIRE_THROWS_WITH(kp::planners::plan_scenario(point_mass, "lattice", options,
+                                                  [](const auto&, const auto&, const auto&) { return 0; }),
+                      Contains("lattice: lattice_subdivisions must lie in [1, 64], got 0"));
+  kp::io::Scenario fourth_order = point_mass;
+  fourth_order.system = kp::systems::IntegratorChain<>(4, 2, 1.0);
+  fourth_order.start = Eigen::VectorXd::Zero(8);
+  fourth_order.start.head(2) << 1.5, 1.5;
+  fourth_order.goal = kp::Goal::ball(Eigen::VectorXd::Constant(8, 1.0), 0.5, kp::Topology(8));
+  fourth_order.bounds.lower = Eigen::VectorXd::Constant(8, -2.0);
+  fourth_order.bounds.upper = Eigen::VectorXd::Constant(8, 20.0);
+  REQUIRE_THROWS_WITH(kp::planners::plan_scenario(fourth_order, "lattice", lattice_options(0.5),
+                                                  [](const auto&, const auto&, const auto&) { return 0; }),
+                      Contains("lattice: the integrator lattice needs a chain of integrators of order 1 to 3, got order 4"));
   options = lattice_options(0.5);
   options.max_refinements = -1;
   REQUIRE_THROWS_WITH(kp::planners::plan_scenario(point_mass, "lattice", options,

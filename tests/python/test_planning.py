@@ -64,6 +64,26 @@ def test_every_planner_solves_its_scenario_and_the_plan_checks_out(planner):
     assert np.all(np.diff(result.solutions[:, 0]) >= 0)
 
 
+def test_the_triple_integrator_and_speed_adaptive_lattices_plan_from_python():
+    # Exercise 2: the triple integrator's lattice (Delta t = 1) among the polygons; a plan of
+    # whole steps of Delta t from rest, ending with the three-piece connection into X_G.
+    jerk = kp.scenarios.get("point_mass_jerk")
+    result = kp.plan(jerk, "lattice", primitive_duration=1.0, max_refinements=0)
+    independent_check(jerk, result)
+    # No faster than the speed bound allows: at least 16.5 m along each axis at |q'| <= 2.
+    assert result.cost >= 16.5 / 2.0
+    # Implementation 10 on the point mass: the lattice edges (all but the two pieces of the goal
+    # connection) last whole numbers of Delta t / M = 0.25, some of them less than Delta t.
+    polygons = kp.scenarios.get("point_mass_polygons")
+    adaptive = kp.plan(polygons, "lattice", primitive_duration=1.0, step=0.125, lattice_subdivisions=4)
+    independent_check(polygons, adaptive)
+    quarters = [d / 0.25 for _, d in adaptive.controls][:-2]
+    assert all(abs(q - round(q)) < 1e-9 for q in quarters)
+    assert any(abs(q / 4 - round(q / 4)) > 1e-9 for q in quarters)
+    with pytest.raises(ValueError, match="lattice_subdivisions must lie in \\[1, 64\\], got 0"):
+        kp.plan(polygons, "lattice", lattice_subdivisions=0)
+
+
 def test_the_same_seed_gives_the_same_plan():
     scenario = kp.scenarios.get("forest")
     a = kp.plan(scenario, "rrt", time_limit=30.0, seed=11)

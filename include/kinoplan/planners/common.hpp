@@ -184,6 +184,10 @@ struct PlannerOptions {
   /// Lattice search: the times Delta t is halved when the search exhausts the lattice without a
   /// solution (>= 0; resolution completeness, Section 14.4.1).
   int max_refinements = 4;
+  /// Lattice search: M >= 1; M > 1 makes the speed-adaptive ("conveyor belt") lattice of
+  /// Implementation 10, whose step at a vertex is m Delta t / M with the largest m <= M that
+  /// keeps the edge about as long as a nominal one (1: the uniform lattice of step Delta t).
+  int lattice_subdivisions = 1;
   /// Cell-based search (cell.hpp): cells per coordinate of the cubical partition of X at the
   /// first resolution (>= 1; each refinement doubles it).
   int cells_per_axis = 64;
@@ -246,6 +250,8 @@ struct PlannerOptions {
     if (resolution_iterations == 0) check::fail(where, "resolution_iterations must be positive, got 0");
     if (max_models < 1 || max_models > 16)
       check::fail(where, "max_models must lie in [1, 16], got " + std::to_string(max_models));
+    if (lattice_subdivisions < 1 || lattice_subdivisions > 64)
+      check::fail(where, "lattice_subdivisions must lie in [1, 64], got " + std::to_string(lattice_subdivisions));
     if (lattice_search < 0 || lattice_search > 2)
       check::fail(where, "lattice_search must be 0 (A*), 1 (Dijkstra) or 2 (breadth-first), got " +
                              std::to_string(lattice_search));

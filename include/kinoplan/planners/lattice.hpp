@@ -1,51 +1,84 @@
 #pragma once
 /// \file lattice.hpp
-/// Search on the double-integrator lattice (Section 14.4.1, "A double-integrator lattice" and
-/// "Multiple, independent double integrators"), for the chains of integrators of order 2
-/// (q'' = u, q in R^d, |u_i| <= a_i; systems/integrator_chain.hpp).
+/// Search on the integrator lattices (Section 14.4.1, "A double-integrator lattice" and
+/// "Multiple, independent double integrators"; Exercise 2 for the triple integrator;
+/// Implementation 10 for the speed-adaptive lattice), for the chains of integrators of order
+/// n = 1, 2, 3 (q^(n) = u, q in R^d, |u_i| <= a_i; systems/integrator_chain.hpp).
 ///
-/// The lattice. With U_d = {-a_i, 0, a_i} per axis and a constant action over each Delta t, the
-/// state after any action sequence from x_1 = (q_1, 0) is, per axis, by (14.21)-(14.22),
+/// The lattice. With U_d = {-a_i, 0, a_i} per axis and a constant action over each step, the
+/// state after any action sequence from x_1 = (q_1, 0, ..., 0) is, per axis, by (14.21)-(14.22),
 ///
 ///     q_k = q_1 + p a_i (Delta t)^2 / 2,    q'_k = w a_i Delta t,    p, w integers      (14.23)
 ///
 /// (the book's (14.23) with a_max = a_i; the q'_1 (k - 1) Delta t term it leaves out vanishes
 /// because x_1 has speed 0). Action u_i = s a_i, s in {-1, 0, 1}, maps (p, w) to
-/// (p + 2 w + s, w + s). Vertices are the integer vectors (p, w), hashed (never an array over the
-/// whole lattice); |q'_i| is bounded by the sample bounds of the speed coordinates (v_max of the
-/// book), and positions by those of the positions, so each resolution has finitely many vertices.
-/// Edges are the parabolic arcs (14.22), evaluated in closed form, never integrated: the planar
+/// (p + 2 w + s, w + s). Exercise 2: the same holds for every order. Write derivative j of an
+/// axis as c_j a_i delta^(n-j) / (n-j)! (for n = 2 and delta = Delta t: c_0 = p, c_1 = w).
+/// Holding s a_i for m delta maps, by Taylor's formula, z_j(T) = sum_k z_{j+k} T^k / k! +
+/// s a_i T^(n-j) / (n-j)!,
+///
+///     c'_j = sum_{k=0}^{n-1-j} C(n-j, k) m^k c_{j+k} + m^(n-j) s,                  (14.23')
+///
+/// integers again. For the triple integrator (n = 3, m = 1): (c_0, c_1, c_2) -> (c_0 + 3 c_1 +
+/// 3 c_2 + s, c_1 + 2 c_2 + s, c_2 + s); higher orders follow the same binomial rows (Exercise
+/// 2b; the planner stops at 3, where the extremes of each coordinate along an edge are still
+/// roots of a quadratic). Vertices are the integer vectors c, hashed (never an array over the
+/// whole lattice); |q^(j)| is bounded by the sample bounds of those coordinates (v_max of the
+/// book), and positions by those of the positions, so each resolution has finitely many
+/// vertices. Edges are polynomial arcs, evaluated in closed form, never integrated: the planar
 /// checker's clearance certifies them by bisection with the motion bound of the arc (its length
-/// over [t_a, t_b] is at most (t_b - t_a) max(|q'(t_a)|, |q'(t_b)|), q' being affine in t) for
-/// a translating robot; any other robot is checked on the closed-form states at every step h.
+/// over [t_a, t_b] is at most (t_b - t_a) times a bound on |q'| there: the larger end for
+/// n = 2, q' being affine in t; per axis the ends and the interior extreme for n = 3) for a
+/// translating robot; any other robot is checked on the closed-form states at every step h.
+/// The bounds are boxes and each derivative is a polynomial, so they are checked at the ends
+/// and at the interior roots of the next derivative.
 ///
-/// Connecting x_I and x_G (Figure 14.14). A start with nonzero speed is off the lattice (its
-/// origin is (q_I, 0)); a goal region may hold no lattice point. Both are joined to the lattice by
-/// the two-piece connection over a duration T: action u1 on [0, T/2], u2 on [T/2, T], which
-/// reaches (q1, v1) from (q0, v0) exactly when, per axis,
+/// The speed-adaptive ("conveyor belt") lattice of Implementation 10 (options.
+/// lattice_subdivisions = M > 1). The edges of the uniform lattice grow with the speed (Figure
+/// 14.13: the belts carry the state farther per step the faster they run), so its resolution
+/// is poorest where the motion is fastest. (14.23') shows that any step m delta, m integer,
+/// keeps every successor on the fine lattice of delta = Delta t / M, which contains the coarse
+/// one. So each vertex takes its own step: the largest m <= M whose edges are no longer than
+/// the target length, the length bound of a nominal step Delta t at one nominal speed unit
+/// (sum_k |q^(k)| T^k / k! + |a| T^n / n!, at |q'| = |a| Delta t^(n-1) / (n-1)!). At rest and
+/// at low speed this is the uniform lattice of step Delta t; as |q'| grows the step shortens
+/// (down to delta), which places the reachable belts closer together at high speed, as
+/// Section 14.4.1 suggests. Cost stays time, so A* and Dijkstra still return the least-time
+/// plan over this lattice. kinoplan-bench lattice-di compares it with the uniform lattices of
+/// Delta t and delta.
 ///
-///     u1 + u2 = 2 (v1 - v0) / T,    3 u1 + u2 = 8 (q1 - q0 - v0 T) / T^2,
+/// Connecting x_I and x_G (Figure 14.14). A start with nonzero derivatives is off the lattice
+/// (its origin is (q_I, 0, ..., 0)); a goal region may hold no lattice point. Both are joined to
+/// the lattice by the n-piece connection over a duration T: u_0 .. u_{n-1}, each held for T / n,
+/// which reaches z_1 from z_0 exactly when, per axis,
 ///
-/// and is admissible when |u1|, |u2| <= a_i: a time-limited reachable set of the kind of Figure
-/// 14.14 (a constant action is u1 = u2). The start is joined to every lattice vertex it reaches
-/// so with T = Delta t or 2 Delta t; a vertex whose lower bound to X_G is at most 2 Delta t tries
-/// the connection to the centre of X_G with T = Delta t and 2 Delta t, and lattice vertices
-/// inside X_G are goals themselves.
+///     z_1 = Phi(T) z_0 + sum_p Phi((n - 1 - p) T / n) Gamma(T / n) u_p
+///
+/// (Phi and Gamma: the chain's transition over a time, and the response to a unit input; an
+/// n x n linear system, invertible as the chain is controllable), and is admissible when
+/// |u_p| <= a_i: a time-limited reachable set of the kind of Figure 14.14. For n = 2 this is
+/// u1 + u2 = 2 (v1 - v0) / T, 3 u1 + u2 = 8 (q1 - q0 - v0 T) / T^2. The start is joined to
+/// every vertex of its step's sub-lattice it reaches so with T = one or two of its steps; a
+/// vertex whose lower bound to X_G is at most two of its steps tries the connection to the
+/// centre of X_G with T = one and two steps, and lattice vertices inside X_G are goals
+/// themselves.
 ///
 /// The search (Section 2.2): A* (default) with the admissible and consistent heuristic
 /// h(x) = max over the axes of a lower bound on the minimum time to the goal's interval (see
-/// double_integrator_time_to_box), Dijkstra (h = 0), or breadth-first (FIFO; "approximately
-/// time-optimal" as the book says, since every lattice edge lasts Delta t). Cost = time. A goal is
-/// declared when popped, so A* and Dijkstra return a plan of least time on the lattice (with its
-/// connections). Resolution completeness (Section 14.4.1): when the search exhausts the lattice,
-/// Delta t is halved and the search starts again, up to max_refinements times. The plan is
-/// re-simulated with RK4 at step h and re-checked before it is returned (RK4 is exact for the
-/// quadratic arcs up to rounding).
+/// double_integrator_time_to_box, applied to each pair of consecutive derivatives), Dijkstra
+/// (h = 0), or breadth-first (FIFO; "approximately time-optimal" as the book says, since every
+/// uniform lattice edge lasts Delta t). Cost = time. A goal is declared when popped, so A* and
+/// Dijkstra return a plan of least time on the lattice (with its connections). Resolution
+/// completeness (Section 14.4.1): when the search exhausts the lattice, Delta t is halved and
+/// the search starts again, up to max_refinements times. The plan is re-simulated with RK4 at
+/// step h and re-checked before it is returned (RK4 is exact for polynomial arcs of degree up to
+/// 4, up to rounding).
 ///
 /// Deterministic (no randomness; ties in the open list go to the larger g, then the older vertex).
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <deque>
@@ -148,32 +181,78 @@ inline double double_integrator_time_to_box(double q, double v, double q_lo, dou
 
 namespace detail {
 
-/// The two-piece connection of lattice.hpp's file comment over duration T for one axis: the
-/// actions (u1, u2) on the two halves, and whether both are within [-a, a] (up to rounding).
+/// The highest order of integrator chain the lattice plans for: the extremes of a coordinate
+/// along an edge are found in closed form as the roots of its derivative, of degree <= 2.
+inline constexpr int kMaxLatticeOrder = 3;
+
+inline double factorial(int k) {
+  double f = 1.0;
+  for (int i = 2; i <= k; ++i) f *= i;
+  return f;
+}
+inline std::int64_t binomial(int r, int k) {
+  std::int64_t b = 1;
+  for (int i = 1; i <= k; ++i) b = b * (r - k + i) / i;
+  return b;
+}
+
+/// One axis of a chain of order n: its derivatives z_0 (position) .. z_{n-1}, and their lattice
+/// coordinates.
+using AxisState = std::array<double, kMaxLatticeOrder>;
+using AxisIndex = std::array<int, kMaxLatticeOrder>;
+
+/// z after t under the constant input u: z_j(t) = sum_k z_{j+k} t^k / k! + u t^(n-j) / (n-j)!
+/// ((13.37) integrated; (14.21)-(14.22) for n = 2).
+inline AxisState axis_after(int n, const AxisState& z, double u, double t) {
+  AxisState y{};
+  for (int j = 0; j < n; ++j) {
+    double value = u * std::pow(t, n - j) / factorial(n - j);
+    for (int k = 0; j + k < n; ++k) value += z[static_cast<std::size_t>(j + k)] * std::pow(t, k) / factorial(k);
+    y[static_cast<std::size_t>(j)] = value;
+  }
+  return y;
+}
+
+/// The n-piece connection of lattice.hpp's file comment over duration T for one axis: the
+/// inputs u_0..u_{n-1}, each held for T / n, and whether all are within [-a, a] (up to rounding).
 struct AxisConnection {
-  double u1 = 0.0, u2 = 0.0;
+  AxisState u{};
   bool admissible = false;
 };
-inline AxisConnection connect_axis(double q0, double v0, double q1, double v1, double T, double a) {
+inline AxisConnection connect_axis(int n, const AxisState& z0, const AxisState& z1, double T, double a) {
+  // z(T) = Phi(T) z0 + sum_p Phi((n - 1 - p) tau) Gamma(tau) u_p with tau = T / n: an n x n
+  // linear system, invertible because the chain is controllable (Section 15.4.2).
+  const double tau = T / n;
+  using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxLatticeOrder, kMaxLatticeOrder>;
+  using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxLatticeOrder, 1>;
+  Small m(n, n);
+  SmallVector rhs(n);
+  const AxisState drift = axis_after(n, z0, 0.0, T);
+  for (int j = 0; j < n; ++j) rhs(j) = z1[static_cast<std::size_t>(j)] - drift[static_cast<std::size_t>(j)];
+  for (int p = 0; p < n; ++p) {
+    const AxisState column = axis_after(n, axis_after(n, AxisState{}, 1.0, tau), 0.0, (n - 1 - p) * tau);
+    for (int j = 0; j < n; ++j) m(j, p) = column[static_cast<std::size_t>(j)];
+  }
+  const SmallVector u = m.partialPivLu().solve(rhs);
   AxisConnection c;
-  const double sum = 2.0 * (v1 - v0) / T;              // u1 + u2
-  const double weighted = 8.0 * (q1 - q0 - v0 * T) / (T * T);  // 3 u1 + u2
-  c.u1 = 0.5 * (weighted - sum);
-  c.u2 = sum - c.u1;
   const double slack = 1e-12 * a;
-  c.admissible = std::abs(c.u1) <= a + slack && std::abs(c.u2) <= a + slack;
-  c.u1 = std::clamp(c.u1, -a, a);
-  c.u2 = std::clamp(c.u2, -a, a);
+  c.admissible = true;
+  for (int p = 0; p < n; ++p) {
+    c.admissible = c.admissible && std::isfinite(u(p)) && std::abs(u(p)) <= a + slack;
+    c.u[static_cast<std::size_t>(p)] = std::isfinite(u(p)) ? std::clamp(u(p), -a, a) : 0.0;
+  }
   return c;
 }
 
-/// The lattice search of lattice.hpp for an IntegratorChain of order 2.
+/// The lattice search of lattice.hpp for an IntegratorChain of order 1 to 3.
 template <class S, class Checker>
 class LatticeRun {
 public:
   using State = typename S::State;
   using Action = typename S::Action;
-  /// Lattice coordinates (p_1..p_d, w_1..w_d) of (14.23), and one action's signs s in {-1, 0, 1}^d.
+  /// Lattice coordinates of (14.23), laid out as the state: entry j d + i counts units
+  /// a_i delta^(n-j) / (n-j)! of derivative j of axis i (q_I subtracted from the positions).
+  /// Signs: one action's s in {-1, 0, 1}^d.
   using LatticeIndex = Eigen::Matrix<int, State::RowsAtCompileTime, 1>;
   using Signs = Eigen::Matrix<int, Action::RowsAtCompileTime, 1>;
   static constexpr const char* where = "lattice";
@@ -188,9 +267,10 @@ public:
   LatticeRun(const S& sys, const Checker& checker, const State& start, const Goal& goal,
              const collision::StateBounds& bounds, const PlannerOptions& options)
       : sys_(sys), checker_(checker), goal_(goal), options_(options), clock_(options_), x0_(start) {
-    if (sys.order() != 2)
-      check::fail(where, "the double-integrator lattice needs a chain of integrators of order 2, got order " +
-                             std::to_string(sys.order()));
+    n_ = sys.order();
+    if (n_ < 1 || n_ > kMaxLatticeOrder)
+      check::fail(where, "the integrator lattice needs a chain of integrators of order 1 to 3, got order " +
+                             std::to_string(n_));
     d_ = sys.dim();
     if constexpr (certifies_arcs) certify_ = checker.robot().linkage() == collision::Linkage::translating && d_ == 2;
     check::dimension(bounds.lower.size(), sys.state_dim(), where, "sample_bounds.lower");
@@ -207,13 +287,16 @@ public:
       const double lo = sys.action_set().lower()(i), hi = sys.action_set().upper()(i);
       accel_(i) = std::min(-lo, hi);
       if (!std::isfinite(accel_(i)) || !(accel_(i) > 0.0))
-        check::fail(where, "the lattice needs a finite acceleration bound a_i > 0 on each axis, axis " +
+        check::fail(where, "the lattice needs a finite input bound a_i > 0 on each axis, axis " +
                                std::to_string(i) + " allows [" + check::format_number(lo) + ", " +
                                check::format_number(hi) + "]");
     }
-    goal_lo_ = Eigen::VectorXd(2 * d_);
-    goal_hi_ = Eigen::VectorXd(2 * d_);
-    for (int i = 0; i < 2 * d_; ++i) {
+    if (options.lattice_subdivisions > 1 && n_ < 2)
+      check::fail(where, "lattice_subdivisions > 1 (the speed-adaptive lattice) needs a chain of order 2 or 3, "
+                         "got order " + std::to_string(n_));
+    goal_lo_ = Eigen::VectorXd(n_ * d_);
+    goal_hi_ = Eigen::VectorXd(n_ * d_);
+    for (int i = 0; i < n_ * d_; ++i) {
       double half = std::numeric_limits<double>::infinity();
       if (goal.tolerance()) half = (*goal.tolerance())(i);
       else if (goal.radius() && goal.topology().weight(i) > 0.0) half = *goal.radius() / goal.topology().weight(i);
@@ -239,8 +322,8 @@ public:
     return result;
   }
 
-  /// Every vertex of the last resolution's search with its lattice coordinates (p_1..p_d,
-  /// w_1..w_d) ((14.23); start and goal connection vertices have none and are left out).
+  /// Every vertex of the last resolution's search with its lattice coordinates (LatticeIndex;
+  /// start and goal connection vertices have none and are left out).
   std::vector<std::pair<State, LatticeIndex>> lattice_states() const {
     std::vector<std::pair<State, LatticeIndex>> out;
     for (const Vertex& v : vertices_)
@@ -248,21 +331,35 @@ public:
     return out;
   }
 
+  /// The lattice's finest time step delta of the last resolution searched: Delta t, or
+  /// Delta t / lattice_subdivisions for the speed-adaptive lattice.
+  double fine_step() const { return delta_; }
+
 private:
-  // One constant-action piece of an edge: `action` held for `duration` from the edge's start
-  // or from the end of the previous piece.
+  // One constant-action piece of an edge: `action` held for `duration` after the previous piece.
   struct Piece {
     Action action;
     double duration;
   };
   struct Vertex {
     State state;
-    LatticeIndex index;     // (p, w) when on_lattice
+    LatticeIndex index;     // the lattice coordinates when on_lattice
     bool on_lattice = true;
     bool goal = false;      // reached X_G (a lattice vertex in X_G, or the goal connection's end)
     int parent = -1;
-    Piece first{}, second{};  // the edge from the parent (second.duration 0: a single piece)
+    std::array<Piece, kMaxLatticeOrder> pieces{};  // the edge from the parent
+    int piece_count = 0;
     double g = 0.0;
+  };
+  // An edge: up to n pieces (a lattice edge has one, a connection n); make it by empty_edge.
+  struct Edge {
+    std::array<Piece, kMaxLatticeOrder> pieces{};
+    int count = 0;
+    double duration() const {
+      double t = 0.0;
+      for (int k = 0; k < count; ++k) t += pieces[static_cast<std::size_t>(k)].duration;
+      return t;
+    }
   };
   struct Entry {
     double f, g;
@@ -276,30 +373,49 @@ private:
     }
   };
 
+  // An edge of no pieces, every action zero (a fixed-size Action is not initialised otherwise).
+  Edge empty_edge() const {
+    Edge edge;
+    for (auto& piece : edge.pieces) piece = {zero_vector<Action>(d_), 0.0};
+    return edge;
+  }
+
   // One search of the lattice of step dt: "goal reached" (result filled), "lattice exhausted",
   // or the clock's reason.
   std::string search(double dt, PlanResult<S>& result) {
     dt_ = dt;
+    subdivisions_ = options_.lattice_subdivisions;
+    delta_ = dt / subdivisions_;
     vertices_.clear();
     index_of_.clear();
     open_ = {};
     fifo_.clear();
     best_vertex_ = -1;
-    velocity_cells_ = Eigen::VectorXi(d_);
-    position_cells_ = Eigen::VectorXi(d_);
-    position_unit_ = Eigen::VectorXd(d_);
-    for (int i = 0; i < d_; ++i) {
-      position_unit_(i) = 0.5 * accel_(i) * dt * dt;
-      const double vmax = std::max(std::abs(lower_(d_ + i)), std::abs(upper_(d_ + i)));
-      velocity_cells_(i) = static_cast<int>(std::floor(vmax / (accel_(i) * dt))) + 1;
-      position_cells_(i) = static_cast<int>(std::ceil((upper_(i) - lower_(i)) / position_unit_(i))) + 1;
+    unit_ = Eigen::VectorXd(n_ * d_);
+    index_bound_ = Eigen::VectorXi(n_ * d_);
+    for (int j = 0; j < n_; ++j)
+      for (int i = 0; i < d_; ++i) {
+        const int c = j * d_ + i;
+        unit_(c) = accel_(i) * std::pow(delta_, n_ - j) / factorial(n_ - j);
+        if (j == 0) {
+          index_bound_(c) = static_cast<int>(std::min(1e9, std::ceil((upper_(c) - lower_(c)) / unit_(c)) + 1.0));
+        } else {
+          const double bound = std::max(std::abs(lower_(c)), std::abs(upper_(c)));
+          index_bound_(c) = static_cast<int>(std::min(1e9, std::floor(bound / unit_(c))));
+        }
+      }
+    // The segment length every edge is held near on the speed-adaptive lattice: that of a
+    // nominal step Delta t at one nominal speed unit (a Delta t^(n-1) / (n-1)! per axis).
+    if (n_ >= 2) {
+      State one = zero_vector<State>(n_ * d_);
+      for (int i = 0; i < d_; ++i) one(d_ + i) = accel_(i) * std::pow(dt, n_ - 1) / factorial(n_ - 1);
+      target_length_ = length_bound(one, dt);
     }
     check_key_range();
     // x_I: on the lattice when at rest (its origin); otherwise joined to the vertices it reaches
-    // by a two-piece connection of Delta t or 2 Delta t.
-    const bool at_rest = x0_.tail(d_).isZero(0.0);
-    const Piece none{zero_vector<Action>(d_), 0.0};
-    const int root = add_vertex(x0_, LatticeIndex::Zero(2 * d_), at_rest, -1, none, none, 0.0);
+    // by an n-piece connection of one or two of its steps.
+    const bool at_rest = x0_.tail((n_ - 1) * d_).isZero(0.0);
+    const int root = add_vertex(x0_, LatticeIndex::Zero(n_ * d_), at_rest, -1, empty_edge(), 0.0);
     if (at_rest) index_of_.insert(key(vertices_[0].index), 0);
     vertices_[0].goal = goal_.contains(x0_);
     push(root);
@@ -329,112 +445,164 @@ private:
     }
   }
 
-  // The lattice successors of v (3^d actions; the zero action at rest is skipped) and, when v
-  // may be near enough, the connection to the centre of X_G.
+  // Upper bound on the length of the path of the positions over t from x under any action:
+  // sum_k |q^(k)| t^k / k! + |a| t^n / n! (Euclidean norms over the axes).
+  double length_bound(const State& x, double t) const {
+    double length = accel_.norm() * std::pow(t, n_) / factorial(n_);
+    for (int k = 1; k < n_; ++k) length += x.segment(k * d_, d_).norm() * std::pow(t, k) / factorial(k);
+    return length;
+  }
+
+  // The speed-adaptive step of Implementation 10 at x, in units of delta: the largest m <=
+  // lattice_subdivisions whose edges from x are no longer than the target length (at least 1).
+  // Uniform lattice (lattice_subdivisions = 1): always 1. Any multiple of delta keeps the
+  // successors on the fine lattice (see the file comment), so the vertices stay exact.
+  int step_multiple(const State& x) const {
+    for (int m = subdivisions_; m > 1; --m)
+      if (length_bound(x, m * delta_) <= target_length_ * (1.0 + 1e-12)) return m;
+    return 1;
+  }
+
+  // The lattice successors of v (3^d actions over its step m delta; the zero action at rest is
+  // skipped) and, when v may be near enough, the connection to the centre of X_G.
   void expand(int v) {
     const Vertex from = vertices_[static_cast<std::size_t>(v)];
     const double clearance_from = clearance_at(from.state);
-    if (!from.on_lattice && v == 0) connect_start(v, clearance_from);
+    const int m = step_multiple(from.state);
+    if (!from.on_lattice && v == 0) connect_start(v, clearance_from, m);
     if (from.on_lattice) {
+      const bool at_rest = from.index.tail((n_ - 1) * d_).isZero();
       Signs signs = Signs::Constant(d_, -1);
       while (true) {
-        if (!(signs.isZero() && from.index.tail(d_).isZero())) try_lattice_edge(v, from, clearance_from, signs);
+        if (!(signs.isZero() && at_rest)) try_lattice_edge(v, from, clearance_from, signs, m);
         int i = 0;
         while (i < d_ && signs(i) == 1) signs(i++) = -1;
         if (i == d_) break;
         ++signs(i);
       }
     }
-    if (time_to_goal_bound(from.state) > 2.0 * dt_) return;
-    for (const double T : {dt_, 2.0 * dt_}) {
-      Piece first, second;
-      if (!connection(from.state, goal_.center(), T, first, second)) continue;
-      if (!edge_valid(from.state, clearance_from, first, second)) continue;
-      const int id = add_vertex(goal_center_state(), LatticeIndex::Zero(2 * d_), false, v, first, second, from.g + T);
+    const double step = m * delta_;
+    if (time_to_goal_bound(from.state) > 2.0 * step) return;
+    for (const double T : {step, 2.0 * step}) {
+      Edge edge = empty_edge();
+      if (!connection(from.state, goal_.center(), T, edge)) continue;
+      if (!edge_valid(from.state, clearance_from, edge)) continue;
+      const int id = add_vertex(goal_center_state(), LatticeIndex::Zero(n_ * d_), false, v, edge, from.g + T);
       vertices_[static_cast<std::size_t>(id)].goal = goal_.contains(vertices_[static_cast<std::size_t>(id)].state);
       push(id);
     }
   }
 
-  void try_lattice_edge(int v, const Vertex& from, double clearance_from, const Signs& signs) {
-    LatticeIndex next(2 * d_);
-    for (int i = 0; i < d_; ++i) {
-      const int w = from.index(d_ + i) + signs(i);
-      if (std::abs(w) >= velocity_cells_(i)) return;
-      next(d_ + i) = w;
-      next(i) = from.index(i) + 2 * from.index(d_ + i) + signs(i);
-      if (std::abs(next(i)) > position_cells_(i)) return;
-    }
-    const double g = from.g + dt_;
+  // The successor of `from` under the signs s held for m delta: by (14.23) generalised, per
+  // axis c'_j = sum_{k < n-j} C(n-j, k) m^k c_{j+k} + m^(n-j) s (integers, see the file comment).
+  void try_lattice_edge(int v, const Vertex& from, double clearance_from, const Signs& signs, int m) {
+    LatticeIndex next(n_ * d_);
+    for (int i = 0; i < d_; ++i)
+      for (int j = 0; j < n_; ++j) {
+        std::int64_t c = binomial(n_ - j, n_ - j) * ipow(m, n_ - j) * signs(i);
+        for (int k = 0; j + k < n_; ++k) c += binomial(n_ - j, k) * ipow(m, k) * from.index((j + k) * d_ + i);
+        if (std::abs(c) > index_bound_(j * d_ + i)) return;
+        next(j * d_ + i) = static_cast<int>(c);
+      }
+    const double duration = m * delta_;
+    const double g = from.g + duration;
     const std::uint64_t k = key(next);
     const int found = index_of_.find(k);
     if (found >= 0 && !(g < vertices_[static_cast<std::size_t>(found)].g)) return;
     ++stats_.propagations;
     const State x = lattice_state(next);
-    Piece first{zero_vector<Action>(d_), dt_}, second{zero_vector<Action>(d_), 0.0};
-    for (int i = 0; i < d_; ++i) first.action(i) = signs(i) * accel_(i);
-    if (!edge_valid(from.state, clearance_from, first, second)) return;
-    reach(v, x, next, k, found, first, second, g);
+    Edge edge = empty_edge();
+    edge.count = 1;
+    edge.pieces[0] = {zero_vector<Action>(d_), duration};
+    for (int i = 0; i < d_; ++i) edge.pieces[0].action(i) = signs(i) * accel_(i);
+    if (!edge_valid(from.state, clearance_from, edge)) return;
+    reach(v, x, next, k, found, edge, g);
+  }
+
+  static std::int64_t ipow(int base, int exponent) {
+    std::int64_t p = 1;
+    for (int k = 0; k < exponent; ++k) p *= base;
+    return p;
   }
 
   // The lattice vertex x (coordinates `index`, key k, id `found` or -1 when new) reached from
-  // `parent` by the edge (first, second) at cost g, cheaper than before: added, or relaxed and
-  // queued again (A* with reopening).
-  void reach(int parent, const State& x, const LatticeIndex& index, std::uint64_t k, int found, const Piece& first,
-             const Piece& second, double g) {
+  // `parent` by `edge` at cost g, cheaper than before: added, or relaxed and queued again (A*
+  // with reopening).
+  void reach(int parent, const State& x, const LatticeIndex& index, std::uint64_t k, int found, const Edge& edge,
+             double g) {
     if (found >= 0) {
       Vertex& old = vertices_[static_cast<std::size_t>(found)];
       old.parent = parent;
-      old.first = first;
-      old.second = second;
+      old.pieces = edge.pieces;
+      old.piece_count = edge.count;
       old.g = g;
       push(found);
       return;
     }
-    const int id = add_vertex(x, index, true, parent, first, second, g);
+    const int id = add_vertex(x, index, true, parent, edge, g);
     index_of_.insert(k, id);
     vertices_[static_cast<std::size_t>(id)].goal = goal_.contains(x);
     push(id);
   }
 
-  // x_I joined to the lattice vertices its two-piece connections of Delta t and 2 Delta t reach.
-  void connect_start(int root, double clearance_start) {
-    for (const double T : {dt_, 2.0 * dt_}) {
-      // Per axis, the (p, w) within reach: |v1 - v0| <= a T and |q1 - q0 - v0 T| <= a T^2 / 2.
-      std::vector<std::vector<std::pair<int, int>>> axis(static_cast<std::size_t>(d_));
-      for (int i = 0; i < d_; ++i) {
-        const double a = accel_(i), q0 = x0_(i), v0 = x0_(d_ + i);
-        const int w_lo = static_cast<int>(std::ceil((v0 - a * T) / (a * dt_)));
-        const int w_hi = static_cast<int>(std::floor((v0 + a * T) / (a * dt_)));
-        for (int w = w_lo; w <= w_hi; ++w) {
-          if (std::abs(w) >= velocity_cells_(i)) continue;
-          const double drift = v0 * T;
-          const int p_lo = static_cast<int>(std::ceil((drift - 0.5 * a * T * T) / position_unit_(i)));
-          const int p_hi = static_cast<int>(std::floor((drift + 0.5 * a * T * T) / position_unit_(i)));
-          for (int p = p_lo; p <= p_hi; ++p)
-            if (connect_axis(q0, v0, q0 + p * position_unit_(i), w * a * dt_, T, a).admissible)
-              axis[static_cast<std::size_t>(i)].emplace_back(p, w);
+  // x_I joined to the lattice vertices its n-piece connections of m delta and 2 m delta reach
+  // (m: its adaptive step). Candidates are the vertices of the sub-lattice of step m delta
+  // (coordinates multiples of m^(n-j)) within the reachable box of each axis: derivative j lies
+  // within a T^(n-j) / (n-j)! of its drift, the exact extent of the time-limited reachable set
+  // (Figure 14.14) along that coordinate.
+  void connect_start(int root, double clearance_start, int m) {
+    for (const double T : {m * delta_, 2.0 * m * delta_}) {
+      std::vector<std::vector<AxisIndex>> axis(static_cast<std::size_t>(d_));  // per axis: admissible indices
+      bool any = true;
+      for (int i = 0; i < d_ && any; ++i) {
+        const double a = accel_(i);
+        const AxisState z0 = axis_of(x0_, i), drift = axis_after(n_, z0, 0.0, T);
+        AxisIndex lo{}, hi{}, stride{};
+        for (int j = 0; j < n_; ++j) {
+          const int c = j * d_ + i;
+          stride[static_cast<std::size_t>(j)] = static_cast<int>(ipow(m, n_ - j));
+          const double unit = unit_(c) * stride[static_cast<std::size_t>(j)];
+          const double offset = j == 0 ? x0_(i) : 0.0;
+          const double extent = a * std::pow(T, n_ - j) / factorial(n_ - j);
+          lo[static_cast<std::size_t>(j)] = static_cast<int>(std::ceil((drift[static_cast<std::size_t>(j)] - offset - extent) / unit));
+          hi[static_cast<std::size_t>(j)] = static_cast<int>(std::floor((drift[static_cast<std::size_t>(j)] - offset + extent) / unit));
+          if (lo[static_cast<std::size_t>(j)] > hi[static_cast<std::size_t>(j)]) any = false;
         }
-        if (axis[static_cast<std::size_t>(i)].empty()) break;
+        AxisIndex pick = lo;
+        auto& list = axis[static_cast<std::size_t>(i)];
+        while (any) {
+          AxisIndex index{};
+          AxisState z1{};
+          bool inside = true;
+          for (int j = 0; j < n_; ++j) {
+            index[static_cast<std::size_t>(j)] = pick[static_cast<std::size_t>(j)] * stride[static_cast<std::size_t>(j)];
+            inside = inside && std::abs(index[static_cast<std::size_t>(j)]) <= index_bound_(j * d_ + i);
+            z1[static_cast<std::size_t>(j)] = (j == 0 ? x0_(i) : 0.0) + index[static_cast<std::size_t>(j)] * unit_(j * d_ + i);
+          }
+          if (inside && connect_axis(n_, z0, z1, T, a).admissible) list.push_back(index);
+          int j = 0;
+          while (j < n_ && ++pick[static_cast<std::size_t>(j)] > hi[static_cast<std::size_t>(j)])
+            pick[static_cast<std::size_t>(j)] = lo[static_cast<std::size_t>(j)], ++j;
+          if (j == n_) break;
+        }
+        any = !list.empty();
       }
+      if (!any) continue;
       // Every combination over the axes.
       std::vector<std::size_t> pick(static_cast<std::size_t>(d_), 0);
-      bool any = true;
-      for (const auto& a : axis) any = any && !a.empty();
-      while (any) {
-        LatticeIndex index(2 * d_);
-        for (int i = 0; i < d_; ++i) {
-          index(i) = axis[static_cast<std::size_t>(i)][pick[static_cast<std::size_t>(i)]].first;
-          index(d_ + i) = axis[static_cast<std::size_t>(i)][pick[static_cast<std::size_t>(i)]].second;
-        }
+      while (true) {
+        LatticeIndex index(n_ * d_);
+        for (int i = 0; i < d_; ++i)
+          for (int j = 0; j < n_; ++j)
+            index(j * d_ + i) = axis[static_cast<std::size_t>(i)][pick[static_cast<std::size_t>(i)]][static_cast<std::size_t>(j)];
         const State x = lattice_state(index);
-        Piece first, second;
+        Edge edge = empty_edge();
         const std::uint64_t k = key(index);
         const int found = index_of_.find(k);
-        if ((found < 0 || T < vertices_[static_cast<std::size_t>(found)].g) && connection(x0_, x, T, first, second) &&
-            edge_valid(x0_, clearance_start, first, second)) {
+        if ((found < 0 || T < vertices_[static_cast<std::size_t>(found)].g) && connection(x0_, x, T, edge) &&
+            edge_valid(x0_, clearance_start, edge)) {
           ++stats_.propagations;
-          reach(root, x, index, k, found, first, second, T);
+          reach(root, x, index, k, found, edge, T);
         }
         std::size_t i = 0;
         while (i < pick.size() && ++pick[i] == axis[i].size()) pick[i++] = 0;
@@ -443,37 +611,47 @@ private:
     }
   }
 
-  // The two-piece connection from x to y over T (false when an axis needs more than a_i).
-  bool connection(const State& x, const Eigen::VectorXd& y, double T, Piece& first, Piece& second) const {
-    first = {zero_vector<Action>(d_), 0.5 * T};
-    second = {zero_vector<Action>(d_), 0.5 * T};
+  AxisState axis_of(const auto& x, int i) const {
+    AxisState z{};
+    for (int j = 0; j < n_; ++j) z[static_cast<std::size_t>(j)] = x(j * d_ + i);
+    return z;
+  }
+
+  // The n-piece connection from x to y over T (false when an axis needs more than a_i).
+  bool connection(const State& x, const Eigen::VectorXd& y, double T, Edge& edge) const {
+    edge.count = n_;
+    for (int p = 0; p < n_; ++p) edge.pieces[static_cast<std::size_t>(p)] = {zero_vector<Action>(d_), T / n_};
     for (int i = 0; i < d_; ++i) {
-      const AxisConnection c = connect_axis(x(i), x(d_ + i), y(i), y(d_ + i), T, accel_(i));
+      const AxisConnection c = connect_axis(n_, axis_of(x, i), axis_of(y, i), T, accel_(i));
       if (!c.admissible) return false;
-      first.action(i) = c.u1;
-      second.action(i) = c.u2;
+      for (int p = 0; p < n_; ++p) edge.pieces[static_cast<std::size_t>(p)].action(i) = c.u[static_cast<std::size_t>(p)];
     }
     return true;
   }
 
-  // The state t after x under the constant action u, by (14.21)-(14.22).
+  // The state t after x under the constant action u, in closed form (axis_after per axis).
   State arc_state(const State& x, const Action& u, double t) const {
     State y = x;
     for (int i = 0; i < d_; ++i) {
-      y(i) = x(i) + x(d_ + i) * t + 0.5 * u(i) * t * t;
-      y(d_ + i) = x(d_ + i) + u(i) * t;
+      const AxisState z = axis_after(n_, axis_of(x, i), u(i), t);
+      for (int j = 0; j < n_; ++j) y(j * d_ + i) = z[static_cast<std::size_t>(j)];
     }
     return y;
   }
 
-  // The edge of pieces `first` then `second` from x: violation-free (bounds, phase constraints
-  // and collision), checked in closed form.
-  // (`clearance_x`: clearance_at(x), computed once for all the edges from x.)
-  bool edge_valid(const State& x, double clearance_x, const Piece& first, const Piece& second) {
-    if (!arc_valid(x, clearance_x, first.action, first.duration)) return false;
-    if (second.duration <= 0.0) return true;
-    const State middle = arc_state(x, first.action, first.duration);
-    return arc_valid(middle, clearance_at(middle), second.action, second.duration);
+  // The edge's pieces in turn from x: violation-free (bounds, phase constraints and
+  // collision), checked in closed form. (`clearance_x`: clearance_at(x), computed once for all
+  // the edges from x.)
+  bool edge_valid(const State& x, double clearance_x, const Edge& edge) {
+    State at = x;
+    double clearance = clearance_x;
+    for (int p = 0; p < edge.count; ++p) {
+      const Piece& piece = edge.pieces[static_cast<std::size_t>(p)];
+      if (p > 0) clearance = clearance_at(at);
+      if (!arc_valid(at, clearance, piece.action, piece.duration)) return false;
+      at = arc_state(at, piece.action, piece.duration);
+    }
+    return true;
   }
 
   // The clearance at x when arcs are certified by clearance, else NaN (unused).
@@ -484,24 +662,68 @@ private:
     return std::numeric_limits<double>::quiet_NaN();
   }
 
+  // The times in (0, T) where derivative j of axis i is extreme along the arc: the roots of
+  // derivative j + 1, a polynomial of degree n - 1 - j <= 2 in t.
+  template <class F>
+  void for_each_extreme(const State& x, const Action& u, double T, F&& f) const {
+    for (int i = 0; i < d_; ++i) {
+      const AxisState z = axis_of(x, i);
+      for (int j = 0; j + 1 < n_; ++j) {
+        // derivative j + 1 at t: c0 + c1 t + c2 t^2.
+        const int degree = n_ - 1 - j;
+        const double c0 = z[static_cast<std::size_t>(j + 1)];
+        const double c1 = degree >= 2 ? z[static_cast<std::size_t>(j + 2)] : u(i);
+        const double c2 = degree >= 2 ? 0.5 * u(i) : 0.0;
+        if (c2 == 0.0) {
+          if (c1 != 0.0) {
+            const double t = -c0 / c1;
+            if (t > 0.0 && t < T) f(t);
+          }
+          continue;
+        }
+        const double disc = c1 * c1 - 4.0 * c2 * c0;
+        if (disc < 0.0) continue;
+        const double root = std::sqrt(disc);
+        for (const double t : {(-c1 - root) / (2.0 * c2), (-c1 + root) / (2.0 * c2)})
+          if (t > 0.0 && t < T) f(t);
+      }
+    }
+  }
+
+  // Upper bound on the speed |q'(t)| over [0, T]: for n = 2 the larger end (q' is affine, its
+  // norm convex); otherwise per axis the largest |q'_i| at the ends and its extremes.
+  double speed_bound(const State& x, const State& end, const Action& u, double T) const {
+    if (n_ == 1) return u.norm();
+    if (n_ == 2) return std::max(x.segment(d_, d_).norm(), end.segment(d_, d_).norm());
+    double sum = 0.0;
+    for (int i = 0; i < d_; ++i) {
+      double peak = std::max(std::abs(x(d_ + i)), std::abs(end(d_ + i)));
+      const double acc = x(2 * d_ + i);
+      if (u(i) != 0.0) {
+        const double t = -acc / u(i);
+        if (t > 0.0 && t < T) peak = std::max(peak, std::abs(arc_state(x, u, t)(d_ + i)));
+      }
+      sum += peak * peak;
+    }
+    return std::sqrt(sum);
+  }
+
   bool arc_valid(const State& x, double clearance_x, const Action& u, double T) {
-    // Speeds are affine in t and the bounds are boxes: the two ends decide them; a position is
-    // extreme at an end or where its speed crosses 0, checked there too.
+    // Each derivative is a polynomial in t and the bounds are boxes: the ends and the interior
+    // extremes decide them, checked there (with the phase constraints).
     ++stats_.collision_checks;
     const State end = arc_state(x, u, T);
     if (!in_bounds(end) || !checker_.is_valid(end)) return false;
-    for (int i = 0; i < d_; ++i) {
-      if (u(i) == 0.0) continue;
-      const double t = -x(d_ + i) / u(i);
-      if (t > 0.0 && t < T) {
-        const State extreme = arc_state(x, u, t);
-        if (!in_bounds(extreme) || !checker_.is_valid(extreme)) return false;
-      }
-    }
+    bool extremes_valid = true;
+    for_each_extreme(x, u, T, [&](double t) {
+      if (!extremes_valid) return;
+      const State extreme = arc_state(x, u, t);
+      extremes_valid = in_bounds(extreme) && checker_.is_valid(extreme);
+    });
+    if (!extremes_valid) return false;
     if constexpr (certifies_arcs) {
       if (certify_) {
-        const double speed = std::max(x.tail(d_).norm(), end.tail(d_).norm());
-        const double motion = speed * T;  // the arc's length bound over s in [0, 1]
+        const double motion = speed_bound(x, end, u, T) * T;  // the arc's length bound over s in [0, 1]
         if (motion == 0.0) return true;
         collision::check_segment_motion(motion, checker_.tolerance(), where);
         const auto at = [&](double s) { return arc_state(x, u, s * T); };
@@ -525,23 +747,20 @@ private:
   }
 
   State lattice_state(const LatticeIndex& index) const {
-    State x = zero_vector<State>(2 * d_);
-    for (int i = 0; i < d_; ++i) {
-      x(i) = x0_(i) + index(i) * position_unit_(i);
-      x(d_ + i) = index(d_ + i) * accel_(i) * dt_;
-    }
+    State x = zero_vector<State>(n_ * d_);
+    for (int c = 0; c < n_ * d_; ++c) x(c) = (c < d_ ? x0_(c) : 0.0) + index(c) * unit_(c);
     return x;
   }
 
   State goal_center_state() const {
-    State x = zero_vector<State>(2 * d_);
-    for (int i = 0; i < 2 * d_; ++i) x(i) = goal_.center()(i);
+    State x = zero_vector<State>(n_ * d_);
+    for (int i = 0; i < n_ * d_; ++i) x(i) = goal_.center()(i);
     return x;
   }
 
   // The lattice's own bounds (the sample bounds; the checker may have none).
   bool in_bounds(const State& x) const {
-    for (int i = 0; i < 2 * d_; ++i)
+    for (int i = 0; i < n_ * d_; ++i)
       if (!(x(i) >= lower_(i) && x(i) <= upper_(i))) return false;
     return true;
   }
@@ -549,26 +768,42 @@ private:
   // A* (lattice_search 0): the consistent lower bound on the time to X_G; 0 for the others.
   double heuristic(const State& x) const { return options_.lattice_search == 0 ? time_to_goal_bound(x) : 0.0; }
 
-  // max over the axes of double_integrator_time_to_box to X_G's interval of that axis.
+  // A lower bound on the time to X_G: the max over the axes and over the consecutive pairs of
+  // derivatives (q^(j), q^(j+1)) of double_integrator_time_to_box into X_G's intervals, with
+  // q^(j+2) bounded by a_i (j + 2 = n) or by its sample bounds (every lattice motion keeps it
+  // within them), and q^(j+1) by its sample bounds. Each pair is the exact minimum time of a
+  // relaxation (a double integrator whose input is the next derivative), so the maximum is
+  // admissible and consistent. Order 1: the distance to the interval over a_i.
   double time_to_goal_bound(const State& x) const {
     double h = 0.0;
     for (int i = 0; i < d_; ++i) {
-      const double vmax = std::max(std::abs(lower_(d_ + i)), std::abs(upper_(d_ + i)));
-      h = std::max(h, double_integrator_time_to_box(x(i), x(d_ + i), goal_lo_(i), goal_hi_(i), goal_lo_(d_ + i),
-                                                    goal_hi_(d_ + i), accel_(i), vmax));
+      if (n_ == 1) {
+        const double gap = std::max({goal_lo_(i) - x(i), x(i) - goal_hi_(i), 0.0});
+        h = std::max(h, gap / accel_(i));
+        continue;
+      }
+      for (int j = 0; j + 1 < n_; ++j) {
+        const int c = j * d_ + i, next = c + d_;
+        const double input = j + 2 == n_ ? accel_(i)
+                                         : std::max(std::abs(lower_(next + d_)), std::abs(upper_(next + d_)));
+        const double cap = std::max(std::abs(lower_(next)), std::abs(upper_(next)));
+        if (!(input > 0.0)) continue;  // a derivative bounded to 0: no motion bound from this pair
+        h = std::max(h, double_integrator_time_to_box(x(c), x(next), goal_lo_(c), goal_hi_(c), goal_lo_(next),
+                                                      goal_hi_(next), input, cap));
+      }
     }
     return h;
   }
 
-  int add_vertex(const State& x, const LatticeIndex& index, bool on_lattice, int parent, const Piece& first,
-                 const Piece& second, double g) {
+  int add_vertex(const State& x, const LatticeIndex& index, bool on_lattice, int parent, const Edge& edge,
+                 double g) {
     Vertex v;
     v.state = x;
     v.index = index;
     v.on_lattice = on_lattice;
     v.parent = parent;
-    v.first = first.duration > 0.0 ? first : Piece{zero_vector<Action>(d_), 0.0};
-    v.second = second.duration > 0.0 ? second : Piece{zero_vector<Action>(d_), 0.0};
+    v.pieces = edge.pieces;
+    v.piece_count = edge.count;
     v.g = g;
     vertices_.push_back(v);
     const double d = goal_.distance(x);
@@ -589,23 +824,19 @@ private:
     }
   }
 
-  // Mixed-radix key of (p, w): p_i offset by the position range on either side of q_I, w_i by
-  // velocity_cells_.
+  // Mixed-radix key of the lattice coordinates, each offset by its bound.
   std::uint64_t key(const LatticeIndex& index) const {
     std::uint64_t k = 0;
-    for (int i = 0; i < d_; ++i) {
-      k = k * static_cast<std::uint64_t>(2 * position_cells_(i) + 1) +
-          static_cast<std::uint64_t>(index(i) + position_cells_(i));
-      k = k * static_cast<std::uint64_t>(2 * velocity_cells_(i) + 1) +
-          static_cast<std::uint64_t>(index(d_ + i) + velocity_cells_(i));
-    }
+    for (int c = 0; c < n_ * d_; ++c)
+      k = k * static_cast<std::uint64_t>(2 * index_bound_(c) + 1) + static_cast<std::uint64_t>(index(c) + index_bound_(c));
     return k;
   }
   void check_key_range() const {
     double cells = 1.0;
-    for (int i = 0; i < d_; ++i) cells *= (2.0 * position_cells_(i) + 1.0) * (2.0 * velocity_cells_(i) + 1.0);
+    for (int c = 0; c < n_ * d_; ++c) cells *= 2.0 * index_bound_(c) + 1.0;
     if (!(cells < 1.8e19))
       check::fail(where, "the lattice of Delta t = " + check::format_number(dt_) +
+                             (subdivisions_ > 1 ? " / " + std::to_string(subdivisions_) : std::string()) +
                              " has too many vertices to index (" + check::format_number(cells) + ")");
   }
 
@@ -618,8 +849,9 @@ private:
     ActionTrajectoryOf<S> controls;
     for (const int u : chain) {
       const Vertex& x = vertices_[static_cast<std::size_t>(u)];
-      if (x.first.duration > 0.0) controls.append(x.first.action, x.first.duration);
-      if (x.second.duration > 0.0) controls.append(x.second.action, x.second.duration);
+      for (int p = 0; p < x.piece_count; ++p)
+        if (x.pieces[static_cast<std::size_t>(p)].duration > 0.0)
+          controls.append(x.pieces[static_cast<std::size_t>(p)].action, x.pieces[static_cast<std::size_t>(p)].duration);
     }
     if (accept)
       return accept_controls(sys_, checker_, goal_, x0_, std::move(controls), options_.step, result, clock_.start(),
@@ -634,20 +866,26 @@ private:
   PlanTree<State, Action> export_tree() const {
     PlanTree<State, Action> t;
     for (const Vertex& v : vertices_) {
+      double total = 0.0;
+      for (int p = 0; p < v.piece_count; ++p) total += v.pieces[static_cast<std::size_t>(p)].duration;
       t.states.push_back(v.state);
       t.parents.push_back(v.parent);
-      t.actions.push_back(v.first.action);
-      t.durations.push_back(v.first.duration + v.second.duration);
+      t.actions.push_back(v.pieces[0].action);
+      t.durations.push_back(total);
       t.swath_begin.push_back(t.swath.size());
       if (v.parent < 0) continue;
-      const State& x = vertices_[static_cast<std::size_t>(v.parent)].state;
-      const double total = v.first.duration + v.second.duration;
       const int steps = static_cast<int>(std::ceil(total / options_.step - 1e-9));
-      const State mid = arc_state(x, v.first.action, v.first.duration);
+      State at = vertices_[static_cast<std::size_t>(v.parent)].state;
+      double begin = 0.0;  // the start time of piece p
+      int p = 0;
       for (int k = 1; k < steps; ++k) {
         const double t_k = total * k / steps;
-        t.swath.push_back(t_k <= v.first.duration ? arc_state(x, v.first.action, t_k)
-                                                  : arc_state(mid, v.second.action, t_k - v.first.duration));
+        while (p + 1 < v.piece_count && t_k > begin + v.pieces[static_cast<std::size_t>(p)].duration) {
+          at = arc_state(at, v.pieces[static_cast<std::size_t>(p)].action, v.pieces[static_cast<std::size_t>(p)].duration);
+          begin += v.pieces[static_cast<std::size_t>(p)].duration;
+          ++p;
+        }
+        t.swath.push_back(arc_state(at, v.pieces[static_cast<std::size_t>(p)].action, t_k - begin));
       }
     }
     t.swath_begin.push_back(t.swath.size());
@@ -661,10 +899,11 @@ private:
   RunClock<S> clock_;
   State x0_;
   PlannerStats stats_;
-  int d_ = 0;
-  Eigen::VectorXd lower_, upper_, accel_, goal_lo_, goal_hi_, position_unit_;
-  Eigen::VectorXi velocity_cells_, position_cells_;
-  double dt_ = 0.0;
+  int n_ = 2, d_ = 0;
+  Eigen::VectorXd lower_, upper_, accel_, goal_lo_, goal_hi_, unit_;
+  Eigen::VectorXi index_bound_;
+  double dt_ = 0.0, delta_ = 0.0, target_length_ = 0.0;
+  int subdivisions_ = 1;
   bool certify_ = false;
   std::vector<Vertex> vertices_;
   FlatIndexMap index_of_;
@@ -682,18 +921,18 @@ inline constexpr bool is_integrator_chain<systems::IntegratorChain<Order, Dim>> 
 
 }  // namespace detail
 
-/// The double-integrator lattice planner (see the file comment) from `start` to `goal`: Delta t =
+/// The integrator lattice planner (see the file comment) from `start` to `goal`: Delta t =
 /// options.primitive_duration (halved up to options.max_refinements times when the lattice is
-/// exhausted), search by options.lattice_search, the plan re-simulated with RK4 at options.step.
-/// `bounds` bound the positions and speeds of the lattice (finite). Throws
-/// kinoplan::invalid_argument for a system other than a chain of integrators of order 2, bad
-/// options, a start that is not valid.
+/// exhausted), options.lattice_subdivisions > 1 for the speed-adaptive lattice, search by
+/// options.lattice_search, the plan re-simulated with RK4 at options.step. `bounds` bound every
+/// coordinate of the lattice (finite). Throws kinoplan::invalid_argument for a system other than
+/// a chain of integrators of order 1 to 3, bad options, a start that is not valid.
 template <System S, class Checker>
 PlanResult<S> lattice(const S& sys, const Checker& checker, const typename S::State& start, const Goal& goal,
                       const collision::StateBounds& bounds, const PlannerOptions& options) {
   if constexpr (!detail::is_integrator_chain<S>) {
-    check::fail("lattice", "the double-integrator lattice applies to chains of integrators of order 2 "
-                           "(Integrators, order 2) only");
+    check::fail("lattice", "the integrator lattice applies to chains of integrators (Integrators) of order 1 to 3 "
+                           "only");
   } else {
     const typename S::State x0 = detail::checked_start(sys, checker, start, goal, options, "lattice");
     detail::LatticeRun<S, Checker> run(sys, checker, x0, goal, bounds, options);

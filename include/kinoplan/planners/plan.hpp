@@ -96,6 +96,7 @@ inline const std::vector<PlannerOptionField>& planner_option_fields() {
       {"max_models", &O::max_models},
       {"lattice_search", &O::lattice_search},
       {"max_refinements", &O::max_refinements},
+      {"lattice_subdivisions", &O::lattice_subdivisions},
       {"cells_per_axis", &O::cells_per_axis},
       {"lattice_headings", &O::lattice_headings},
       {"lattice_resolution", &O::lattice_resolution},
