@@ -32,7 +32,7 @@
 namespace kinoplan::bench {
 namespace {
 
-struct LatticeRun {
+struct LatticeMeasurement {
   double seconds = 0.0, duration = 0.0, vertices = 0.0, longest = 0.0, variation = 0.0;  // variation: CV
   bool solved = false;
 };
@@ -58,7 +58,7 @@ std::vector<double> edge_lengths(const Tree& tree, const Eigen::VectorXd& goal_c
 }
 
 template <class S, class Checker>
-LatticeRun run_lattice(const io::Scenario& scenario, const S& sys, const Checker& checker, double dt, int subdivisions,
+LatticeMeasurement run_lattice(const io::Scenario& scenario, const S& sys, const Checker& checker, double dt, int subdivisions,
                        int repeats) {
   planners::PlannerOptions options;
   options.time_limit = 60.0;
@@ -68,7 +68,7 @@ LatticeRun run_lattice(const io::Scenario& scenario, const S& sys, const Checker
   options.step = dt / subdivisions / 16.0;
   options.lattice_subdivisions = subdivisions;
   options.max_refinements = 0;
-  LatticeRun out;
+  LatticeMeasurement out;
   std::vector<double> times;
   planners::PlanResult<S> result;
   for (int r = 0; r < repeats; ++r)
@@ -99,14 +99,14 @@ LatticeRun run_lattice(const io::Scenario& scenario, const S& sys, const Checker
 std::vector<Comparison> run_integrator_lattice_suite(const Options& options) {
   std::vector<Comparison> rows;
   const int repeats = std::max(1, options.repeats / 2);
-  const auto report = [&](const std::string& name, const LatticeRun& run) {
+  const auto report = [&](const std::string& name, const LatticeMeasurement& run) {
     if (options.progress)
       std::cerr << "integrator-lattice: " << name << ": " << run.seconds << " s, plan " << run.duration << " s, "
                 << run.vertices << " vertices, edges <= " << run.longest << " m (CV " << run.variation << ")"
                 << (run.solved ? "" : " (unsolved)") << "\n";
   };
-  const auto add = [&](const std::string& name, const std::string& baseline, const LatticeRun& ours,
-                       const LatticeRun* theirs) {
+  const auto add = [&](const std::string& name, const std::string& baseline, const LatticeMeasurement& ours,
+                       const LatticeMeasurement* theirs) {
     const auto row = [&](const std::string& metric, double a, double b) {
       Comparison c;
       c.suite = "integrator-lattice";
@@ -131,12 +131,12 @@ std::vector<Comparison> run_integrator_lattice_suite(const Options& options) {
     using S = std::decay_t<decltype(sys)>;
     if constexpr (planners::detail::is_integrator_chain<S>) {
       const double dt = 1.0;
-      const LatticeRun uniform = run_lattice(point_mass, sys, checker, dt, 1, repeats);
+      const LatticeMeasurement uniform = run_lattice(point_mass, sys, checker, dt, 1, repeats);
       report("point_mass_polygons uniform, Delta t = 1", uniform);
       for (const int m : {2, 4}) {
-        const LatticeRun adaptive = run_lattice(point_mass, sys, checker, dt, m, repeats);
+        const LatticeMeasurement adaptive = run_lattice(point_mass, sys, checker, dt, m, repeats);
         report("point_mass_polygons adaptive, M = " + std::to_string(m), adaptive);
-        const LatticeRun fine = run_lattice(point_mass, sys, checker, dt / m, 1, repeats);
+        const LatticeMeasurement fine = run_lattice(point_mass, sys, checker, dt / m, 1, repeats);
         report("point_mass_polygons uniform, Delta t = 1/" + std::to_string(m), fine);
         const std::string name = "point_mass_polygons M=" + std::to_string(m);
         add(name, "uniform lattice, Delta t = 1", adaptive, &uniform);
@@ -152,7 +152,7 @@ std::vector<Comparison> run_integrator_lattice_suite(const Options& options) {
   io::visit_checker(jerk, [&](const auto& sys, const auto& checker) {
     using S = std::decay_t<decltype(sys)>;
     if constexpr (planners::detail::is_integrator_chain<S>) {
-      const LatticeRun run = run_lattice(jerk, sys, checker, 1.0, 1, repeats);
+      const LatticeMeasurement run = run_lattice(jerk, sys, checker, 1.0, 1, repeats);
       report("point_mass_jerk uniform, Delta t = 1", run);
       add("point_mass_jerk dt=1", "", run, nullptr);
     }

@@ -202,12 +202,12 @@ using AxisState = std::array<double, kMaxLatticeOrder>;
 using AxisIndex = std::array<int, kMaxLatticeOrder>;
 
 /// z after t under the constant input u: z_j(t) = sum_k z_{j+k} t^k / k! + u t^(n-j) / (n-j)!
-/// ((13.37) integrated; (14.21)-(14.22) for n = 2).
+/// ((13.37) integrated; (14.21)-(14.22) for n = 2), by Horner's rule with z_n = u.
 inline AxisState axis_after(int n, const AxisState& z, double u, double t) {
   AxisState y{};
   for (int j = 0; j < n; ++j) {
-    double value = u * std::pow(t, n - j) / factorial(n - j);
-    for (int k = 0; j + k < n; ++k) value += z[static_cast<std::size_t>(j + k)] * std::pow(t, k) / factorial(k);
+    double value = u;
+    for (int k = n - j; k >= 1; --k) value = z[static_cast<std::size_t>(j + k - 1)] + value * t / k;
     y[static_cast<std::size_t>(j)] = value;
   }
   return y;
@@ -341,25 +341,26 @@ private:
     Action action;
     double duration;
   };
+  // An edge: up to n pieces (a lattice edge has one, a connection n); make it by empty_edge.
+  struct Edge {
+    std::array<Piece, kMaxLatticeOrder> pieces{};
+    int count = 0;
+    const Piece& piece(int p) const { return pieces[static_cast<std::size_t>(p)]; }
+    Piece& piece(int p) { return pieces[static_cast<std::size_t>(p)]; }
+    double duration() const {
+      double t = 0.0;
+      for (int k = 0; k < count; ++k) t += piece(k).duration;
+      return t;
+    }
+  };
   struct Vertex {
     State state;
     LatticeIndex index;     // the lattice coordinates when on_lattice
     bool on_lattice = true;
     bool goal = false;      // reached X_G (a lattice vertex in X_G, or the goal connection's end)
     int parent = -1;
-    std::array<Piece, kMaxLatticeOrder> pieces{};  // the edge from the parent
-    int piece_count = 0;
+    Edge edge;              // from the parent
     double g = 0.0;
-  };
-  // An edge: up to n pieces (a lattice edge has one, a connection n); make it by empty_edge.
-  struct Edge {
-    std::array<Piece, kMaxLatticeOrder> pieces{};
-    int count = 0;
-    double duration() const {
-      double t = 0.0;
-      for (int k = 0; k < count; ++k) t += pieces[static_cast<std::size_t>(k)].duration;
-      return t;
-    }
   };
   struct Entry {
     double f, g;
@@ -499,7 +500,7 @@ private:
     LatticeIndex next(n_ * d_);
     for (int i = 0; i < d_; ++i)
       for (int j = 0; j < n_; ++j) {
-        std::int64_t c = binomial(n_ - j, n_ - j) * ipow(m, n_ - j) * signs(i);
+        std::int64_t c = ipow(m, n_ - j) * signs(i);
         for (int k = 0; j + k < n_; ++k) c += binomial(n_ - j, k) * ipow(m, k) * from.index((j + k) * d_ + i);
         if (std::abs(c) > index_bound_(j * d_ + i)) return;
         next(j * d_ + i) = static_cast<int>(c);
@@ -513,8 +514,8 @@ private:
     const State x = lattice_state(next);
     Edge edge = empty_edge();
     edge.count = 1;
-    edge.pieces[0] = {zero_vector<Action>(d_), duration};
-    for (int i = 0; i < d_; ++i) edge.pieces[0].action(i) = signs(i) * accel_(i);
+    edge.piece(0).duration = duration;
+    for (int i = 0; i < d_; ++i) edge.piece(0).action(i) = signs(i) * accel_(i);
     if (!edge_valid(from.state, clearance_from, edge)) return;
     reach(v, x, next, k, found, edge, g);
   }
@@ -533,8 +534,7 @@ private:
     if (found >= 0) {
       Vertex& old = vertices_[static_cast<std::size_t>(found)];
       old.parent = parent;
-      old.pieces = edge.pieces;
-      old.piece_count = edge.count;
+      old.edge = edge;
       old.g = g;
       push(found);
       return;
@@ -620,11 +620,11 @@ private:
   // The n-piece connection from x to y over T (false when an axis needs more than a_i).
   bool connection(const State& x, const Eigen::VectorXd& y, double T, Edge& edge) const {
     edge.count = n_;
-    for (int p = 0; p < n_; ++p) edge.pieces[static_cast<std::size_t>(p)] = {zero_vector<Action>(d_), T / n_};
+    for (int p = 0; p < n_; ++p) edge.piece(p).duration = T / n_;
     for (int i = 0; i < d_; ++i) {
       const AxisConnection c = connect_axis(n_, axis_of(x, i), axis_of(y, i), T, accel_(i));
       if (!c.admissible) return false;
-      for (int p = 0; p < n_; ++p) edge.pieces[static_cast<std::size_t>(p)].action(i) = c.u[static_cast<std::size_t>(p)];
+      for (int p = 0; p < n_; ++p) edge.piece(p).action(i) = c.u[static_cast<std::size_t>(p)];
     }
     return true;
   }
@@ -646,7 +646,7 @@ private:
     State at = x;
     double clearance = clearance_x;
     for (int p = 0; p < edge.count; ++p) {
-      const Piece& piece = edge.pieces[static_cast<std::size_t>(p)];
+      const Piece& piece = edge.piece(p);
       if (p > 0) clearance = clearance_at(at);
       if (!arc_valid(at, clearance, piece.action, piece.duration)) return false;
       at = arc_state(at, piece.action, piece.duration);
@@ -802,8 +802,7 @@ private:
     v.index = index;
     v.on_lattice = on_lattice;
     v.parent = parent;
-    v.pieces = edge.pieces;
-    v.piece_count = edge.count;
+    v.edge = edge;
     v.g = g;
     vertices_.push_back(v);
     const double d = goal_.distance(x);
@@ -849,9 +848,8 @@ private:
     ActionTrajectoryOf<S> controls;
     for (const int u : chain) {
       const Vertex& x = vertices_[static_cast<std::size_t>(u)];
-      for (int p = 0; p < x.piece_count; ++p)
-        if (x.pieces[static_cast<std::size_t>(p)].duration > 0.0)
-          controls.append(x.pieces[static_cast<std::size_t>(p)].action, x.pieces[static_cast<std::size_t>(p)].duration);
+      for (int p = 0; p < x.edge.count; ++p)
+        if (x.edge.piece(p).duration > 0.0) controls.append(x.edge.piece(p).action, x.edge.piece(p).duration);
     }
     if (accept)
       return accept_controls(sys_, checker_, goal_, x0_, std::move(controls), options_.step, result, clock_.start(),
@@ -866,11 +864,10 @@ private:
   PlanTree<State, Action> export_tree() const {
     PlanTree<State, Action> t;
     for (const Vertex& v : vertices_) {
-      double total = 0.0;
-      for (int p = 0; p < v.piece_count; ++p) total += v.pieces[static_cast<std::size_t>(p)].duration;
+      const double total = v.edge.duration();
       t.states.push_back(v.state);
       t.parents.push_back(v.parent);
-      t.actions.push_back(v.pieces[0].action);
+      t.actions.push_back(v.edge.piece(0).action);
       t.durations.push_back(total);
       t.swath_begin.push_back(t.swath.size());
       if (v.parent < 0) continue;
@@ -880,12 +877,12 @@ private:
       int p = 0;
       for (int k = 1; k < steps; ++k) {
         const double t_k = total * k / steps;
-        while (p + 1 < v.piece_count && t_k > begin + v.pieces[static_cast<std::size_t>(p)].duration) {
-          at = arc_state(at, v.pieces[static_cast<std::size_t>(p)].action, v.pieces[static_cast<std::size_t>(p)].duration);
-          begin += v.pieces[static_cast<std::size_t>(p)].duration;
+        while (p + 1 < v.edge.count && t_k > begin + v.edge.piece(p).duration) {
+          at = arc_state(at, v.edge.piece(p).action, v.edge.piece(p).duration);
+          begin += v.edge.piece(p).duration;
           ++p;
         }
-        t.swath.push_back(arc_state(at, v.pieces[static_cast<std::size_t>(p)].action, t_k - begin));
+        t.swath.push_back(arc_state(at, v.edge.piece(p).action, t_k - begin));
       }
     }
     t.swath_begin.push_back(t.swath.size());
