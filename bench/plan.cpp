@@ -78,7 +78,8 @@ suites:
   cars       parallel_parking (Reeds-Shepp car), bug_trap (Dubins car), narrow_corridor
              (differential drive), narrow_corridor/reeds_shepp (the same corridor, Reeds-Shepp car),
              parallel_parking_trailer
-  dynamics   point_mass_polygons, point_mass_jerk, spacecraft_boxes (and second_order_car when built in)
+  dynamics   point_mass_polygons, point_mass_jerk, spacecraft_boxes, two_link_arm (and
+             second_order_car when built in)
   all        both
 
 options:
@@ -149,6 +150,7 @@ const std::vector<ScenarioSetup>& setup_table() {
       {"point_mass_polygons", "point_mass_polygons", "", 0.5, 0.05, 0.1},
       {"point_mass_jerk", "point_mass_jerk", "", 1.0, 0.1, 0.1},
       {"spacecraft_boxes", "spacecraft_boxes", "", 1.0, 0.1, 0.1},
+      {"two_link_arm", "two_link_arm", "", 0.2, 0.02, 0.1},
   };
   return table;
 }
@@ -163,6 +165,7 @@ std::vector<std::string> suite_scenarios(const std::string& suite) {
   dynamics.push_back("point_mass_polygons");
   dynamics.push_back("point_mass_jerk");
   dynamics.push_back("spacecraft_boxes");
+  dynamics.push_back("two_link_arm");
   if (suite == "cars") return cars;
   if (suite == "dynamics") return dynamics;
   cars.insert(cars.end(), dynamics.begin(), dynamics.end());

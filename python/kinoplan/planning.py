@@ -142,7 +142,9 @@ def plan(
             integrator) ``"rrt-steer"``, ``"prm-steer"``, ``"rrt*-steer"`` (anytime); for chains of
             integrators of order 1 to 3 (the point mass, the triple integrator) ``"lattice"`` (A* on the
             integrator lattice of Section 14.4.1 and Exercise 2; ``lattice_subdivisions=M`` makes
-            the speed-adaptive lattice of Implementation 10); for any system ``"cell"`` (cell-based search, Figure
+            the speed-adaptive lattice of Implementation 10), and for the two-link arm
+            ``"lattice"`` plans on the acceleration lattice of Figure 14.15 (grid accelerations
+            whose torques stay within the limits along each edge); for any system ``"cell"`` (cell-based search, Figure
             14.17: at most one vertex per cell of a cubical partition of X), ``"cell-backward"`` (from
             X_G in reverse time) and ``"cell-bidirectional"`` (from both ends, the gap closed by
             the steering function where there is one); for the simple car
@@ -170,7 +172,8 @@ def plan(
             ``density_cell_size``; birrt: ``connection_tolerance``; rrt-rc:
             ``resolution_iterations``, ``max_models``; lattice: ``lattice_search`` (0 A*, 1 Dijkstra,
             2 breadth-first), ``max_refinements``, ``lattice_subdivisions`` (1: uniform; M > 1: the
-            speed-adaptive lattice, steps down to Delta t / M); cell: ``cells_per_axis``, ``max_refinements``;
+            speed-adaptive lattice, steps down to Delta t / M), ``lattice_action_levels`` (K in
+            [1, 64]: U_d = {-K..K} a_i / K; 0: automatic, 1 for integrators, 4 for an arm); cell: ``cells_per_axis``, ``max_refinements``;
             lattice-primitives: ``lattice_headings`` (a multiple of 4), ``lattice_resolution`` (m,
             0: automatic), ``lattice_weight`` (>= 1), ``lattice_reverse_cost`` (>= 1),
             ``lattice_anytime``, ``max_refinements``.

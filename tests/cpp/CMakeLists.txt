@@ -23,6 +23,9 @@ add_executable(kinoplan_curve_tests
   test_balkcom_mason.cpp
   test_curve_metrics.cpp)
 target_link_libraries(kinoplan_curve_tests PRIVATE kinoplan kinoplan_ompl Catch2::Catch2WithMain kinoplan_project_flags)
+if(KINOPLAN_SANITIZE)
+  target_compile_definitions(kinoplan_curve_tests PRIVATE KINOPLAN_SANITIZED_TESTS)  # sanitizer_scale.hpp
+endif()
 catch_discover_tests(kinoplan_curve_tests)
 
 # 2-D worlds and collision checking through FCL, checked against closed forms and brute force.

@@ -17,6 +17,7 @@
 
 #include "curve_test_support.hpp"
 #include "ompl_distance.hpp"
+#include "sanitizer_scale.hpp"
 
 using namespace kinoplan;
 using curves::Pose;
@@ -100,7 +101,7 @@ TEST_CASE("Dubins: 10^6 random queries reach the goal and never lose to OMPL", "
   std::map<std::string, long> optimal_words;
   for (const double rho : {1.0, 0.35, 2.5}) {
     OmplDubins ompl(rho);
-    const int queries = rho == 1.0 ? 600000 : 200000;
+    const int queries = (rho == 1.0 ? 600000 : 200000) / test_scale::query_divisor;
     for (int i = 0; i < queries; ++i) {
       const Pose q0 = poses(), q1 = poses();
       const auto path = curves::dubins(q0, q1, rho);

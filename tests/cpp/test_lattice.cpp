@@ -7,7 +7,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <memory>
+#include <random>
 #include <set>
 #include <string>
 #include <vector>
@@ -47,6 +49,37 @@ PlannerOptions lattice_options(double dt, int search = 0) {
   options.lattice_search = search;
   options.max_refinements = 0;
   return options;
+}
+
+using Arm = kp::systems::TwoLinkArm;
+
+PlannerOptions arm_lattice_options(double dt, int levels, int search = 0) {
+  PlannerOptions options = lattice_options(dt, search);
+  options.step = 0.02;
+  options.lattice_action_levels = levels;
+  return options;
+}
+
+template <class F>
+void on_arm(const kp::io::Scenario& scenario, F&& f) {
+  kp::io::visit_checker(scenario, [&](const auto& sys, const auto& checker) {
+    using S = std::decay_t<decltype(sys)>;
+    if constexpr (std::is_same_v<S, Arm>) f(sys, checker);
+    else unsupported(scenario.name);
+  });
+}
+
+// Whether the torques of the arc of constant acceleration a from x over [0, T] lie within
+// [-max_torque + slack, max_torque - slack], sampled at 2001 times (plus the ends), with the
+// arc written out here: q(t) = q + q' t + a t^2 / 2, q'(t) = q' + a t.
+bool arm_arc_within(const Arm& arm, const Eigen::Vector4d& x, const Eigen::Vector2d& a, double T, double slack) {
+  const double limit = arm.parameters().max_torque - slack;
+  for (int k = 0; k <= 2000; ++k) {
+    const double t = T * k / 2000.0;
+    const Eigen::Vector2d q = x.head<2>() + x.tail<2>() * t + 0.5 * a * t * t, w = x.tail<2>() + a * t;
+    if (arm.inverse_dynamics(q, w, a).cwiseAbs().maxCoeff() > limit) return false;
+  }
+  return true;
 }
 
 template <class F>
@@ -504,12 +537,216 @@ TEST_CASE("The speed-adaptive lattice keeps its vertices exact and its edges nea
   });
 }
 
+TEST_CASE("The two-link arm's inverse dynamics inverts its dynamics and its torque-rate bound holds", "[lattice]") {
+  // inverse_dynamics against f (13.148): f(x, u(q, q', a)) has the acceleration a. The rate
+  // bound of Figure 14.15b against central differences of u along random arcs.
+  const Arm arm = std::get<Arm>(kp::io::builtin_scenario("two_link_arm").system);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI), speed(-4.0, 4.0), accel(-30.0, 30.0);
+  double tightest = 0.0;  // the largest |du_i/dt| / bound seen (<= 1)
+  for (int trial = 0; trial < 500; ++trial) {
+    const Eigen::Vector4d x(angle(rng), angle(rng), speed(rng), speed(rng));
+    const Eigen::Vector2d a(accel(rng), accel(rng));
+    const Eigen::Vector2d u = arm.inverse_dynamics(x.head<2>(), x.tail<2>(), a);
+    const Eigen::Vector4d xdot = arm.f(x, u);
+    REQUIRE((xdot.tail<2>() - a).norm() < 1e-10 * (1.0 + a.norm()));
+    REQUIRE((xdot.head<2>() - x.tail<2>()).norm() == 0.0);
+    const double T = 0.3;
+    const Eigen::Vector2d bound = arm.torque_rate_bound(x.tail<2>(), x.tail<2>() + a * T, a);
+    for (int k = 0; k <= 50; ++k) {
+      const double t = T * k / 50.0, e = 1e-6;
+      const auto torque = [&](double s) {
+        const Eigen::Vector2d q = x.head<2>() + x.tail<2>() * s + 0.5 * a * s * s, w = x.tail<2>() + a * s;
+        return Eigen::Vector2d(arm.inverse_dynamics(q, w, a));
+      };
+      const Eigen::Vector2d rate = (torque(t + e) - torque(t - e)) / (2.0 * e);
+      for (int i = 0; i < 2; ++i) {
+        REQUIRE(std::abs(rate(i)) <= bound(i) * (1.0 + 1e-6) + 1e-6);
+        tightest = std::max(tightest, std::abs(rate(i)) / bound(i));
+      }
+    }
+  }
+  INFO("largest |du/dt| / bound: " << tightest);
+  REQUIRE(tightest > 0.3);  // a bound, not a vacuous one
+}
+
+TEST_CASE("The arm's acceleration lattice has the vertices of (14.23) whose edges keep the torques within limits",
+          "[lattice]") {
+  // Figure 14.15 on the two-link arm of two_link_arm (max torque 30, gravity), its world emptied:
+  // breadth-first from x_I at rest, the root and then every stage-1 vertex expanded. Brute force:
+  // every sequence of at most two grid accelerations s A / K (s in {-K..K}^2), kept when the
+  // torques along the arc, sampled densely here, stay within the limits. The planner's torque
+  // check is certified, so its vertices must be among those of the sampled check, and must
+  // include every sequence whose torques keep a margin of 0.05 N m.
+  kp::io::Scenario scenario = kp::io::builtin_scenario("two_link_arm");
+  scenario.world = std::make_shared<kp::collision::World2D>();
+  const double dt = 0.2;
+  const int K = 4;  // the default: 81 grid accelerations
+  PlannerOptions options = arm_lattice_options(dt, K, 2);
+  on_arm(scenario, [&](const Arm& arm, const auto& checker) {
+    const Eigen::Vector4d x0 = scenario.start;
+    // The grid's extent A_i: U'(x_I)'s bounding box (corners of M^-1 (u - c)), capped at the
+    // speed bound 4 over Delta t.
+    const Eigen::Matrix2d inverse = arm.mass_matrix(x0.head<2>()).inverse();
+    const Eigen::Vector2d bias = arm.inverse_dynamics(x0.head<2>(), x0.tail<2>(), Eigen::Vector2d::Zero());
+    Eigen::Vector2d extent = Eigen::Vector2d::Zero();
+    for (const double u1 : {-30.0, 30.0})
+      for (const double u2 : {-30.0, 30.0}) extent = extent.cwiseMax((inverse * (Eigen::Vector2d(u1, u2) - bias)).cwiseAbs());
+    const Eigen::Vector2d alpha = extent.cwiseMin(Eigen::Vector2d::Constant(4.0 / dt * (1.0 - 1e-6))) / K;
+    // One arc: admissible (bounds of the scenario, torques sampled with `slack`) and its end.
+    const auto in_bounds = [&](const Eigen::Vector4d& x) {
+      return (x.array() >= scenario.bounds.lower.array()).all() && (x.array() <= scenario.bounds.upper.array()).all();
+    };
+    const auto arc_end = [&](const Eigen::Vector4d& x, const Eigen::Vector2d& a) {
+      Eigen::Vector4d y;
+      y << x.head<2>() + x.tail<2>() * dt + 0.5 * a * dt * dt, x.tail<2>() + a * dt;
+      return y;
+    };
+    const auto key = [&](const Eigen::Vector4d& x) {
+      std::array<long long, 4> k{};
+      for (int i = 0; i < 4; ++i) k[static_cast<std::size_t>(i)] = std::llround(x(i) * 1e7);
+      return k;
+    };
+    std::set<std::array<long long, 4>> upper, lower;  // sampled with no margin / with 0.05 N m
+    std::vector<Eigen::Vector4d> stage1;
+    int ends_only = 0;  // arcs whose end torques are within limits but not the whole arc's
+    const auto expand = [&](const Eigen::Vector4d& x, bool keep) {
+      for (int s1 = -K; s1 <= K; ++s1)
+        for (int s2 = -K; s2 <= K; ++s2) {
+          if (s1 == 0 && s2 == 0 && x.tail<2>().isZero()) continue;
+          const Eigen::Vector2d a(s1 * alpha(0), s2 * alpha(1));
+          const Eigen::Vector4d y = arc_end(x, a);
+          // positions: extremes where a speed crosses 0; speeds are monotone
+          bool bounded = in_bounds(y);
+          for (int i = 0; i < 2; ++i)
+            if (a(i) != 0.0) {
+              const double t = -x(2 + i) / a(i);
+              if (t > 0.0 && t < dt) bounded = bounded && std::abs(x(i) + x(2 + i) * t + 0.5 * a(i) * t * t) <= M_PI;
+            }
+          if (!bounded) continue;
+          const bool ends = arm_arc_within(arm, x, a, 0.0, 0.0) && arm_arc_within(arm, y, a, 0.0, 0.0);
+          if (!arm_arc_within(arm, x, a, dt, 0.0)) {
+            ends_only += ends;
+            continue;
+          }
+          upper.insert(key(y));
+          if (arm_arc_within(arm, x, a, dt, 0.05)) lower.insert(key(y));
+          if (keep) stage1.push_back(y);
+        }
+    };
+    upper.insert(key(x0));
+    lower.insert(key(x0));
+    expand(x0, true);
+    const std::size_t first_stage = stage1.size();
+    for (std::size_t k = 0; k < first_stage; ++k) expand(stage1[k], false);
+    REQUIRE(first_stage > 4);
+    options.max_iterations = 1 + first_stage;
+    kp::planners::detail::LatticeRun<Arm, std::decay_t<decltype(checker)>> run(arm, checker, x0, scenario.goal,
+                                                                                scenario.bounds, options);
+    const auto result = run.run();
+    REQUIRE(result.message == "iteration limit");
+    std::set<std::array<long long, 4>> found;
+    for (const auto& [x, index] : run.lattice_states()) {
+      // (14.23) with the units alpha_i dt^2 / 2 and alpha_i dt, and p = w mod 2.
+      for (int i = 0; i < 2; ++i) {
+        REQUIRE(x(i) == Approx(x0(i) + index(i) * 0.5 * alpha(i) * dt * dt).margin(1e-12));
+        REQUIRE(x(2 + i) == Approx(index(2 + i) * alpha(i) * dt).margin(1e-12));
+        REQUIRE((index(i) - index(2 + i)) % 2 == 0);
+      }
+      found.insert(key(x));
+    }
+    INFO("vertices: planner " << found.size() << ", sampled " << upper.size() << ", with margin " << lower.size()
+                              << "; arcs refused inside but not at their ends: " << ends_only);
+    REQUIRE(std::includes(upper.begin(), upper.end(), found.begin(), found.end()));
+    REQUIRE(std::includes(found.begin(), found.end(), lower.begin(), lower.end()));
+    REQUIRE(found.size() > 50);
+    // Figure 14.15b matters here: some grid accelerations are admissible at both ends of their
+    // arc and not in between, and the planner refuses those arcs.
+    REQUIRE(ends_only > 0);
+  });
+}
+
+TEST_CASE("The arm's acceleration lattice plans two_link_arm and the arm follows the lattice's accelerations",
+          "[lattice]") {
+  // The scenario as it is (three obstacles, gravity, |u_i| <= 30): the plan re-simulated here
+  // checks out, and at every multiple of Delta t before the goal connection its speeds are
+  // lattice speeds (integer multiples of alpha_i Delta t), so the torques do hold the lattice's
+  // accelerations. Simulated with RK4 at h / 10, the same torques (held over steps of h) end in
+  // X_G too and stay within 0.01 rad/s and 1e-3 rad of the plan: holding a torque over a step
+  // is what separates the arm from the lattice's arc between steps, by O(h).
+  const kp::io::Scenario scenario = kp::io::builtin_scenario("two_link_arm");
+  const double dt = 0.2;
+  on_arm(scenario, [&](const Arm& arm, const auto& checker) {
+    const Eigen::Vector4d x0 = scenario.start;
+    for (const int K : {2, 4}) {
+      const PlannerOptions options = arm_lattice_options(dt, K);
+      const auto result = kp::planners::lattice(arm, checker, x0, scenario.goal, scenario.bounds, options);
+      INFO("K = " << K << ": " << result.message << ", plan " << result.controls.duration() << " s, "
+                  << result.stats.nodes << " vertices");
+      REQUIRE(result.exact);
+      check_plan(scenario, arm, checker, x0, result, options.step, false);
+      for (const auto& segment : result.controls.segments())
+        REQUIRE(segment.action.cwiseAbs().maxCoeff() <= 30.0);
+      kp::RK4 rk4;
+      const auto fine = kp::simulate(arm, x0, result.controls, rk4, options.step / 10.0);
+      REQUIRE(scenario.goal.contains(fine.final_state()));
+      double position_gap = 0.0, speed_gap = 0.0;
+      for (const double t : result.trajectory.times()) {
+        Eigen::VectorXd d(4);
+        arm.topology().difference(result.trajectory.at(t), fine.at(t), d);  // angles the short way round
+        position_gap = std::max(position_gap, d.head(2).cwiseAbs().maxCoeff());
+        speed_gap = std::max(speed_gap, d.tail(2).cwiseAbs().maxCoeff());
+      }
+      INFO("gaps to the simulation at h / 10: " << position_gap << " rad, " << speed_gap << " rad/s");
+      REQUIRE(position_gap < 1e-3);
+      REQUIRE(speed_gap < 1e-2);
+      const int vertices = static_cast<int>(std::floor(result.controls.duration() / dt + 1e-9)) - 2;
+      REQUIRE(vertices >= 3);
+      // The speed unit alpha_i dt: U'(x_I)'s extents (162 and 478 rad/s^2) exceed 4 / dt, so
+      // A_i = 4 (1 - 1e-6) / dt on both joints and alpha_i dt = 4 (1 - 1e-6) / K.
+      const double unit = 4.0 * (1.0 - 1e-6) / K;
+      double largest_gap = 0.0;
+      for (int k = 1; k <= vertices; ++k) {
+        const Eigen::Vector4d x = result.trajectory.at(k * dt);
+        for (const double w : {x(2), x(3)}) largest_gap = std::max(largest_gap, std::abs(w / unit - std::round(w / unit)) * unit);
+      }
+      // To rounding, but for a step whose correcting torque is clipped at the limit (an arc whose
+      // certified torque reaches 30 N m): 2.3e-9 rad/s at K = 2, 1.1e-8 at K = 4, well within the
+      // room of 4e-6 rad/s the lattice leaves below the speed bound.
+      INFO("largest gap to a lattice speed: " << largest_gap);
+      REQUIRE(largest_gap < 1e-7);
+    }
+  });
+}
+
+TEST_CASE("Enlarging U_d (lattice_action_levels) never lengthens the double integrator's plan", "[lattice]") {
+  // With K levels the lattice of K = 1 embeds in that of any multiple of it (every unit divides
+  // by K, every action of {-1, 0, 1} a_i is one of {-K..K} a_i / K), so A*'s least time on it can
+  // only fall.
+  const kp::io::Scenario scenario = free_point_mass(Eigen::Vector4d(12.0, 7.0, 0.0, 0.0), 0.3, 0.3);
+  on_point_mass(scenario, [&](const auto& sys, const auto& checker) {
+    double previous = std::numeric_limits<double>::infinity();
+    for (const int K : {1, 2, 4}) {
+      PlannerOptions options = lattice_options(1.0);
+      options.lattice_action_levels = K;
+      const auto result = kp::planners::lattice(sys, checker, PointMass::State(scenario.start), scenario.goal,
+                                                scenario.bounds, options);
+      REQUIRE(result.exact);
+      check_plan(scenario, sys, checker, PointMass::State(scenario.start), result, options.step, false);
+      INFO("K = " << K << ": plan " << result.controls.duration() << " s");
+      REQUIRE(result.controls.duration() <= previous + 1e-9);
+      previous = result.controls.duration();
+    }
+  });
+}
+
 TEST_CASE("The lattice refuses what it cannot plan, with clear messages", "[lattice]") {
   const kp::io::Scenario point_mass = kp::io::builtin_scenario("point_mass_polygons");
   PlannerOptions options = lattice_options(0.5);
   REQUIRE_THROWS_WITH(kp::planners::plan_scenario(kp::io::builtin_scenario("bug_trap"), "lattice", options,
                                                   [](const auto&, const auto&, const auto&) { return 0; }),
-                      Contains("lattice: the integrator lattice applies to chains of integrators (Integrators) of order 1 to 3"));
+                      Contains("lattice: the lattice applies to chains of integrators (Integrators) of order 1 to 3 and to "
+                               "fully actuated mechanical systems with inverse dynamics (TwoLinkArm) only"));
   options.lattice_search = 3;
   REQUIRE_THROWS_WITH(kp::planners::plan_scenario(point_mass, "lattice", options,
                                                   [](const auto&, const auto&, const auto&) { return 0; }),
@@ -529,6 +766,36 @@ TEST_CASE("The lattice refuses what it cannot plan, with clear messages", "[latt
   REQUIRE_THROWS_WITH(kp::planners::plan_scenario(fourth_order, "lattice", lattice_options(0.5),
                                                   [](const auto&, const auto&, const auto&) { return 0; }),
                       Contains("lattice: the integrator lattice needs a chain of integrators of order 1 to 3, got order 4"));
+  options = lattice_options(0.5);
+  options.lattice_action_levels = 65;
+  REQUIRE_THROWS_WITH(kp::planners::plan_scenario(point_mass, "lattice", options,
+                                                  [](const auto&, const auto&, const auto&) { return 0; }),
+                      Contains("lattice: lattice_action_levels must lie in [0, 64] (0: automatic), got 65"));
+  options.lattice_action_levels = -1;
+  REQUIRE_THROWS_WITH(kp::planners::plan_scenario(point_mass, "lattice", options,
+                                                  [](const auto&, const auto&, const auto&) { return 0; }),
+                      Contains("lattice_action_levels must lie in [0, 64]"));
+  // The acceleration lattice needs torque limits (U' would be all of R^n).
+  kp::io::Scenario unbounded_arm = kp::io::builtin_scenario("two_link_arm");
+  kp::systems::TwoLinkArmParameters arm_parameters;
+  arm_parameters.max_torque = std::numeric_limits<double>::infinity();
+  unbounded_arm.system = kp::systems::TwoLinkArm(arm_parameters);
+  REQUIRE_THROWS_WITH(kp::planners::plan_scenario(unbounded_arm, "lattice", arm_lattice_options(0.2, 2),
+                                                  [](const auto&, const auto&, const auto&) { return 0; }),
+                      Contains("lattice: the acceleration lattice needs finite torque limits on each joint, joint 0 "
+                               "allows [-inf, inf]"));
+  // A planar arm has no torque-rate bound (yet): refused by name.
+  kp::io::Scenario planar_arm = kp::io::builtin_scenario("two_link_arm");
+  kp::systems::PlanarArmParameters planar;
+  planar.link_lengths = {1.0, 1.0};
+  planar.com_distances = {0.5, 0.5};
+  planar.masses = {1.0, 1.0};
+  planar.inertias = {0.1, 0.1};
+  planar.max_torque = 30.0;
+  planar_arm.system = kp::systems::PlanarArm(planar);
+  REQUIRE_THROWS_WITH(kp::planners::plan_scenario(planar_arm, "lattice", arm_lattice_options(0.2, 2),
+                                                  [](const auto&, const auto&, const auto&) { return 0; }),
+                      Contains("fully actuated mechanical systems with inverse dynamics (TwoLinkArm) only"));
   options = lattice_options(0.5);
   options.max_refinements = -1;
   REQUIRE_THROWS_WITH(kp::planners::plan_scenario(point_mass, "lattice", options,

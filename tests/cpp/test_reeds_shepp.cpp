@@ -22,6 +22,7 @@
 
 #include "curve_test_support.hpp"
 #include "ompl_distance.hpp"
+#include "sanitizer_scale.hpp"
 
 using namespace kinoplan;
 using curves::CurvePath;
@@ -253,7 +254,7 @@ TEST_CASE("Reeds-Shepp: 10^6 random queries reach the goal and never lose to OMP
   std::map<std::string, long> chosen, optimal;
   for (const double rho : {1.0, 0.4, 2.5}) {
     OmplReedsShepp ompl(rho);
-    const int queries = rho == 1.0 ? 600000 : 200000;
+    const int queries = (rho == 1.0 ? 600000 : 200000) / test_scale::query_divisor;
     for (int i = 0; i < queries; ++i) {
       const Pose q0 = poses(), q1 = poses();
       const CurvePath path = curves::reeds_shepp(q0, q1, rho);

@@ -84,6 +84,20 @@ def test_the_triple_integrator_and_speed_adaptive_lattices_plan_from_python():
         kp.plan(polygons, "lattice", lattice_subdivisions=0)
 
 
+def test_the_arm_plans_on_its_acceleration_lattice_from_python():
+    # Figure 14.15: the two-link arm among its obstacles on the lattice of grid accelerations
+    # (K = 2 levels, Delta t = 0.2). The torques lie within the limits, the plan checks out when
+    # simulated here, and its duration is whole steps of Delta t (the goal connection included).
+    arm = kp.scenarios.get("two_link_arm")
+    result = kp.plan(arm, "lattice", primitive_duration=0.2, step=0.02, lattice_action_levels=2, max_refinements=0)
+    independent_check(arm, result)
+    assert max(np.max(np.abs(u)) for u, _ in result.controls) <= 30.0
+    steps = result.cost / 0.2
+    assert abs(steps - round(steps)) < 1e-9
+    with pytest.raises(ValueError, match="lattice_action_levels must lie in \\[0, 64\\]"):
+        kp.plan(arm, "lattice", lattice_action_levels=65)
+
+
 def test_the_same_seed_gives_the_same_plan():
     scenario = kp.scenarios.get("forest")
     a = kp.plan(scenario, "rrt", time_limit=30.0, seed=11)

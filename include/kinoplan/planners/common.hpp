@@ -188,6 +188,11 @@ struct PlannerOptions {
   /// Implementation 10, whose step at a vertex is m Delta t / M with the largest m <= M that
   /// keeps the edge about as long as a nominal one (1: the uniform lattice of step Delta t).
   int lattice_subdivisions = 1;
+  /// Lattice search: K >= 1 action levels per side and axis, U_d = {-K, ..., K} a_i / K (an
+  /// enlarged U_d, Section 14.4.2; the lattice's units shrink by K), or 0 = automatic: 1 for a
+  /// chain of integrators (U_d = {-a_i, 0, a_i}), 4 for a fully actuated mechanical system
+  /// (the acceleration grid of Figure 14.15a).
+  int lattice_action_levels = 0;
   /// Cell-based search (cell.hpp): cells per coordinate of the cubical partition of X at the
   /// first resolution (>= 1; each refinement doubles it).
   int cells_per_axis = 64;
@@ -252,6 +257,9 @@ struct PlannerOptions {
       check::fail(where, "max_models must lie in [1, 16], got " + std::to_string(max_models));
     if (lattice_subdivisions < 1 || lattice_subdivisions > 64)
       check::fail(where, "lattice_subdivisions must lie in [1, 64], got " + std::to_string(lattice_subdivisions));
+    if (lattice_action_levels < 0 || lattice_action_levels > 64)
+      check::fail(where, "lattice_action_levels must lie in [0, 64] (0: automatic), got " +
+                             std::to_string(lattice_action_levels));
     if (lattice_search < 0 || lattice_search > 2)
       check::fail(where, "lattice_search must be 0 (A*), 1 (Dijkstra) or 2 (breadth-first), got " +
                              std::to_string(lattice_search));

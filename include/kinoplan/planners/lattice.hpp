@@ -3,7 +3,9 @@
 /// Search on the integrator lattices (Section 14.4.1, "A double-integrator lattice" and
 /// "Multiple, independent double integrators"; Exercise 2 for the triple integrator;
 /// Implementation 10 for the speed-adaptive lattice), for the chains of integrators of order
-/// n = 1, 2, 3 (q^(n) = u, q in R^d, |u_i| <= a_i; systems/integrator_chain.hpp).
+/// n = 1, 2, 3 (q^(n) = u, q in R^d, |u_i| <= a_i; systems/integrator_chain.hpp), and the
+/// acceleration lattice of fully actuated mechanical systems (Figure 14.15, "Unconstrained
+/// mechanical systems").
 ///
 /// The lattice. With U_d = {-a_i, 0, a_i} per axis and a constant action over each step, the
 /// state after any action sequence from x_1 = (q_1, 0, ..., 0) is, per axis, by (14.21)-(14.22),
@@ -46,6 +48,30 @@
 /// Section 14.4.1 suggests. Cost stays time, so A* and Dijkstra still return the least-time
 /// plan over this lattice. kinoplan-bench lattice-di compares it with the uniform lattices of
 /// Delta t and delta.
+///
+/// Enlarging U_d (options.lattice_action_levels = K > 1; Section 14.4.2, "Resolution issues"):
+/// U_d = {-K, ..., K} a_i / K per axis. The units of (14.23') shrink by K, and s ranges over
+/// {-K..K} in the same integer maps; the lattice of K = 1 embeds in it (scaled by K), so A*'s
+/// plan time can only fall.
+///
+/// Fully actuated mechanical systems (Figure 14.15; FullyActuatedMechanical, e.g. the two-link
+/// arm). q'' = h(q, q', u) is written q'' = u' with u' in U'(q, q') of (14.24), the accelerations
+/// some torque in the torque box gives; for fixed (q, q') the map u -> q'' is affine, so U' is
+/// a parallelogram (the box sheared by M(q)^-1, shifted by -M^-1 (C q' + g)). The lattice is that
+/// of the double integrator with accelerations on the grid {-K, ..., K} A_i / K (K = 4 unless
+/// set), so its vertices are exactly those of (14.23) with a_i = A_i / K. Grid extent A_i: the
+/// bounding box of U'(x_I), but no more than reaches the speed bound in one Delta t. Figure
+/// 14.15a: at each vertex the grid points outside U'(q, q') are refused. Figure 14.15b: U' moves
+/// along the edge, so an acceleration admissible at its start may need more torque than there
+/// is later; with a bound L_i on |du_i/dt| along the arc (the system's torque_rate_bound, from
+/// differentiating the inverse dynamics) the edge is accepted when the torques at the ends are
+/// within the box and, over each span of a bisection of [0, Delta t], the torque at the span's
+/// midpoint lies within the box shrunk by L_i times the span's half-length: the book's safety
+/// layer, thinned where the margin allows (torques_admissible). The torques of the plan are
+/// then held constant over steps of at most h, each corrected until the re-simulated speeds at
+/// the step's end are the lattice arc's (tracking_torque), so the arm follows the lattice to
+/// rounding in its speeds. Joint angles are not wrapped on the lattice: the sample bounds
+/// (joint limits) bound them. The A* bound uses A_i.
 ///
 /// Connecting x_I and x_G (Figure 14.14). A start with nonzero derivatives is off the lattice
 /// (its origin is (q_I, 0, ..., 0)); a goal region may hold no lattice point. Both are joined to
@@ -179,11 +205,26 @@ inline double double_integrator_time_to_box(double q, double v, double q_lo, dou
   return std::max(best, cruise);
 }
 
+/// A fully actuated mechanical system q'' = h(q, q', u) (Sections 13.3-13.4, (13.148)) that the
+/// acceleration lattice of Figure 14.15 applies to: state (q, q'), one torque per coordinate
+/// within the box of its action set, the inverse dynamics u(q, q', q'') (the map (14.24) inverts)
+/// and a bound on |du_i/dt| along an arc of constant acceleration given the speeds at its ends
+/// (the safety margin of Figure 14.15b). systems::TwoLinkArm is one.
+template <class S>
+concept FullyActuatedMechanical =
+    System<S> && requires(const S& s, const typename S::Configuration& q) {
+      { s.inverse_dynamics(q, q, q) } -> std::convertible_to<typename S::Action>;
+      { s.torque_rate_bound(q, q, q) } -> std::convertible_to<typename S::Action>;
+      { s.mass_matrix(q) };
+    };
+
 namespace detail {
 
 /// The highest order of integrator chain the lattice plans for: the extremes of a coordinate
 /// along an edge are found in closed form as the roots of its derivative, of degree <= 2.
 inline constexpr int kMaxLatticeOrder = 3;
+/// The acceleration lattice's torque check halves a span of an edge at most this many times.
+inline constexpr int kTorqueBisectionDepth = 12;
 
 inline double factorial(int k) {
   double f = 1.0;
@@ -256,6 +297,10 @@ public:
   using LatticeIndex = Eigen::Matrix<int, State::RowsAtCompileTime, 1>;
   using Signs = Eigen::Matrix<int, Action::RowsAtCompileTime, 1>;
   static constexpr const char* where = "lattice";
+  /// The acceleration lattice of a fully actuated mechanical system (Figure 14.15) rather than
+  /// an integrator chain: the lattice's actions are accelerations q'' = u', admissible where the
+  /// torques they take stay within the torque box along the whole edge.
+  static constexpr bool mechanical = FullyActuatedMechanical<S>;
   /// Whether the checker can certify arcs by clearance (PlanarValidityChecker: a translating
   /// robot, see the file comment).
   static constexpr bool certifies_arcs = requires(const Checker& c, const State& x) {
@@ -267,11 +312,16 @@ public:
   LatticeRun(const S& sys, const Checker& checker, const State& start, const Goal& goal,
              const collision::StateBounds& bounds, const PlannerOptions& options)
       : sys_(sys), checker_(checker), goal_(goal), options_(options), clock_(options_), x0_(start) {
-    n_ = sys.order();
-    if (n_ < 1 || n_ > kMaxLatticeOrder)
-      check::fail(where, "the integrator lattice needs a chain of integrators of order 1 to 3, got order " +
-                             std::to_string(n_));
-    d_ = sys.dim();
+    if constexpr (mechanical) {
+      n_ = 2;
+      d_ = sys.action_dim();
+    } else {
+      n_ = sys.order();
+      if (n_ < 1 || n_ > kMaxLatticeOrder)
+        check::fail(where, "the integrator lattice needs a chain of integrators of order 1 to 3, got order " +
+                               std::to_string(n_));
+      d_ = sys.dim();
+    }
     if constexpr (certifies_arcs) certify_ = checker.robot().linkage() == collision::Linkage::translating && d_ == 2;
     check::dimension(bounds.lower.size(), sys.state_dim(), where, "sample_bounds.lower");
     check::dimension(bounds.upper.size(), sys.state_dim(), where, "sample_bounds.upper");
@@ -285,12 +335,36 @@ public:
     accel_ = Eigen::VectorXd(d_);
     for (int i = 0; i < d_; ++i) {
       const double lo = sys.action_set().lower()(i), hi = sys.action_set().upper()(i);
-      accel_(i) = std::min(-lo, hi);
-      if (!std::isfinite(accel_(i)) || !(accel_(i) > 0.0))
-        check::fail(where, "the lattice needs a finite input bound a_i > 0 on each axis, axis " +
-                               std::to_string(i) + " allows [" + check::format_number(lo) + ", " +
-                               check::format_number(hi) + "]");
+      if constexpr (mechanical) {
+        if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo < hi))
+          check::fail(where, "the acceleration lattice needs finite torque limits on each joint, joint " +
+                                 std::to_string(i) + " allows [" + check::format_number(lo) + ", " +
+                                 check::format_number(hi) + "]");
+      } else {
+        accel_(i) = std::min(-lo, hi);
+        if (!std::isfinite(accel_(i)) || !(accel_(i) > 0.0))
+          check::fail(where, "the lattice needs a finite input bound a_i > 0 on each axis, axis " +
+                                 std::to_string(i) + " allows [" + check::format_number(lo) + ", " +
+                                 check::format_number(hi) + "]");
+      }
     }
+    if constexpr (mechanical) {
+      // The grid's extent: U'(x_I)'s bounding box, but no more than a step of Delta t takes to
+      // reach the speed bound (larger accelerations would leave the speed bounds at once, and
+      // would coarsen the lattice's units for nothing).
+      accel_ = start_acceleration_extent();
+      for (int i = 0; i < d_; ++i) {
+        const double speed = std::max(std::abs(lower_(d_ + i)), std::abs(upper_(d_ + i)));
+        // (1 - 1e-6): the speed units then divide the bound with a little room, so that no vertex
+        // sits exactly on it, where the re-simulated plan (rounding, or a tracking step clipped at
+        // the torque limit: tracking_torque) could leave it.
+        accel_(i) = std::min(accel_(i), speed / options.primitive_duration * (1.0 - 1e-6));
+        if (!(accel_(i) > 0.0))
+          check::fail(where, "the acceleration lattice needs room to move joint " + std::to_string(i) +
+                                 ": its speed bounds and U'(x_I) allow no acceleration");
+      }
+    }
+    levels_ = options.lattice_action_levels > 0 ? options.lattice_action_levels : (mechanical ? 4 : 1);
     if (options.lattice_subdivisions > 1 && n_ < 2)
       check::fail(where, "lattice_subdivisions > 1 (the speed-adaptive lattice) needs a chain of order 2 or 3, "
                          "got order " + std::to_string(n_));
@@ -397,7 +471,7 @@ private:
     for (int j = 0; j < n_; ++j)
       for (int i = 0; i < d_; ++i) {
         const int c = j * d_ + i;
-        unit_(c) = accel_(i) * std::pow(delta_, n_ - j) / factorial(n_ - j);
+        unit_(c) = accel_(i) / levels_ * std::pow(delta_, n_ - j) / factorial(n_ - j);
         if (j == 0) {
           index_bound_(c) = static_cast<int>(std::min(1e9, std::ceil((upper_(c) - lower_(c)) / unit_(c)) + 1.0));
         } else {
@@ -464,7 +538,7 @@ private:
     return 1;
   }
 
-  // The lattice successors of v (3^d actions over its step m delta; the zero action at rest is
+  // The lattice successors of v ((2K + 1)^d actions over its step m delta, K = levels_; the zero action at rest is
   // skipped) and, when v may be near enough, the connection to the centre of X_G.
   void expand(int v) {
     const Vertex from = vertices_[static_cast<std::size_t>(v)];
@@ -473,11 +547,11 @@ private:
     if (!from.on_lattice && v == 0) connect_start(v, clearance_from, m);
     if (from.on_lattice) {
       const bool at_rest = from.index.tail((n_ - 1) * d_).isZero();
-      Signs signs = Signs::Constant(d_, -1);
+      Signs signs = Signs::Constant(d_, -levels_);
       while (true) {
         if (!(signs.isZero() && at_rest)) try_lattice_edge(v, from, clearance_from, signs, m);
         int i = 0;
-        while (i < d_ && signs(i) == 1) signs(i++) = -1;
+        while (i < d_ && signs(i) == levels_) signs(i++) = -levels_;
         if (i == d_) break;
         ++signs(i);
       }
@@ -515,7 +589,7 @@ private:
     Edge edge = empty_edge();
     edge.count = 1;
     edge.piece(0).duration = duration;
-    for (int i = 0; i < d_; ++i) edge.piece(0).action(i) = signs(i) * accel_(i);
+    for (int i = 0; i < d_; ++i) edge.piece(0).action(i) = signs(i) * accel_(i) / levels_;
     if (!edge_valid(from.state, clearance_from, edge)) return;
     reach(v, x, next, k, found, edge, g);
   }
@@ -709,6 +783,9 @@ private:
   }
 
   bool arc_valid(const State& x, double clearance_x, const Action& u, double T) {
+    if constexpr (mechanical) {
+      if (!torques_admissible(x, u, T)) return false;
+    }
     // Each derivative is a polynomial in t and the bounds are boxes: the ends and the interior
     // extremes decide them, checked there (with the phase constraints).
     ++stats_.collision_checks;
@@ -742,6 +819,111 @@ private:
       const State next = arc_state(x, u, T * k / steps);
       if (!checker_.segment_valid(previous, next)) return false;
       previous = next;
+    }
+    return true;
+  }
+
+  // Derivative j of every axis of x (j = 0: the positions q, 1: the speeds q'), copied
+  // coefficient by coefficient (GCC warns falsely about Eigen's packet loads from a dynamic
+  // block of a fixed-size state).
+  Action derivative(const State& x, int j) const {
+    Action v = zero_vector<Action>(d_);
+    for (int i = 0; i < d_; ++i) v(i) = x(j * d_ + i);
+    return v;
+  }
+
+  // The torques u = inverse_dynamics(q, q', a) that hold the acceleration a at x.
+  Action torque_at(const State& x, const Action& a) const
+    requires mechanical
+  {
+    return sys_.inverse_dynamics(derivative(x, 0), derivative(x, 1), a);
+  }
+
+  // A mechanical system takes torques, held constant over steps of tau <= h: the torque of
+  // step k of the arc of acceleration a from `at`, with `simulated` the re-simulated state at
+  // the step's start (advanced here, exactly as verify_controls will simulate it: RK4, one step).
+  // It starts from the arc's torque at the step's midpoint (within the torque box, as the
+  // whole arc is; held, it gives a at the midpoint and a + O(tau) around it) and is corrected by
+  // Newton steps du = M(q) dw / tau until the simulated speeds at the step's end are the arc's
+  // (up to rounding). Without this the simulated motion would drift from the arc by O(tau^2) per
+  // unit time, and a vertex on a speed bound would leave it; with it the drift is in the
+  // positions only, O(tau^3) per step. The torque is kept within the box.
+  Action tracking_torque(State& simulated, const State& at, const Action& a, int k, double tau) const
+    requires mechanical
+  {
+    RK4 integrator;
+    const State target = arc_state(at, a, (k + 1) * tau);
+    Action torque = torque_at(arc_state(at, a, (k + 0.5) * tau), a);
+    const Action& lo = sys_.action_set().lower();
+    const Action& hi = sys_.action_set().upper();
+    State next = advance(integrator, sys_, simulated, torque, tau, options_.step);
+    for (int iteration = 0; iteration < 4; ++iteration) {
+      const Action error = derivative(target, 1) - derivative(next, 1);
+      if (!(error.norm() > 1e-14 * (1.0 + derivative(target, 1).norm()))) break;
+      torque = (torque + sys_.mass_matrix(derivative(next, 0)) * error / tau).cwiseMax(lo).cwiseMin(hi);
+      next = advance(integrator, sys_, simulated, torque, tau, options_.step);
+    }
+    simulated = next;
+    return torque;
+  }
+
+  // The acceleration lattice's extent A_i: the bounding box of U'(x_I) of (14.24), the
+  // parallelogram M(q_I)^-1 (U - c(x_I)) with c = C q' + g (Figure 14.15a), over its corners.
+  // The grid {-K, ..., K} A_i / K covers it; the points outside U'(q, q') at a vertex are
+  // refused there by the torque check.
+  Eigen::VectorXd start_acceleration_extent() const
+    requires mechanical
+  {
+    const auto inverse = sys_.mass_matrix(derivative(x0_, 0)).inverse().eval();
+    const Action bias = torque_at(x0_, zero_vector<Action>(d_));
+    Eigen::VectorXd extent = Eigen::VectorXd::Zero(d_);
+    for (int corner = 0; corner < (1 << d_); ++corner) {
+      Action torque = zero_vector<Action>(d_);
+      for (int i = 0; i < d_; ++i)
+        torque(i) = (corner >> i & 1) ? sys_.action_set().upper()(i) : sys_.action_set().lower()(i);
+      const Action a = inverse * (torque - bias);
+      for (int i = 0; i < d_; ++i) extent(i) = std::max(extent(i), std::abs(a(i)));
+    }
+    return extent;
+  }
+
+  // Whether the torques u(t) = inverse_dynamics(q(t), q'(t), a) stay within the torque box for
+  // every t in [0, T] along the arc of constant acceleration a from x (Figure 14.15b). The ends
+  // are checked first (a grid point outside U'(q, q') of the vertex fails at once); then each
+  // span [t0, t1] of a bisection is certified when, with L_i = torque_rate_bound over the span
+  // and r = (t1 - t0) / 2, the torque at its midpoint lies within the box shrunk by L_i r: the
+  // book's safety layer, removed from U' over the span only. A midpoint outside the box refutes
+  // the edge; a span that is neither is halved, up to kTorqueBisectionDepth times (then the
+  // edge is refused, conservatively).
+  bool torques_admissible(const State& x, const Action& a, double T) const
+    requires mechanical
+  {
+    const Action& lo = sys_.action_set().lower();
+    const Action& hi = sys_.action_set().upper();
+    const auto within = [&](const Action& u, const Action& margin) {
+      return ((u - margin).array() >= lo.array()).all() && ((u + margin).array() <= hi.array()).all();
+    };
+    const Action none = zero_vector<Action>(d_);
+    const State end = arc_state(x, a, T);
+    if (!within(torque_at(x, a), none) || !within(torque_at(end, a), none)) return false;
+    struct Span {
+      double t0, t1;
+      int depth;
+    };
+    std::array<Span, kTorqueBisectionDepth + 2> stack{};
+    int top = 0;
+    stack[0] = {0.0, T, 0};
+    while (top >= 0) {
+      const Span span = stack[static_cast<std::size_t>(top--)];
+      const double mid = 0.5 * (span.t0 + span.t1), radius = 0.5 * (span.t1 - span.t0);
+      const State at = arc_state(x, a, mid);
+      const Action torque = torque_at(at, a);
+      if (!within(torque, none)) return false;
+      const Action w0 = derivative(x, 1) + a * span.t0, w1 = derivative(x, 1) + a * span.t1;
+      if (within(torque, sys_.torque_rate_bound(w0, w1, a) * radius)) continue;
+      if (span.depth == kTorqueBisectionDepth) return false;
+      stack[static_cast<std::size_t>(++top)] = {span.t0, mid, span.depth + 1};
+      stack[static_cast<std::size_t>(++top)] = {mid, span.t1, span.depth + 1};
     }
     return true;
   }
@@ -846,10 +1028,23 @@ private:
     for (int u = v; u > 0; u = vertices_[static_cast<std::size_t>(u)].parent) chain.push_back(u);
     std::reverse(chain.begin(), chain.end());
     ActionTrajectoryOf<S> controls;
+    State simulated = x0_;  // the arm's re-simulated state (mechanical systems)
     for (const int u : chain) {
       const Vertex& x = vertices_[static_cast<std::size_t>(u)];
-      for (int p = 0; p < x.edge.count; ++p)
-        if (x.edge.piece(p).duration > 0.0) controls.append(x.edge.piece(p).action, x.edge.piece(p).duration);
+      State at = vertices_[static_cast<std::size_t>(x.parent)].state;
+      for (int p = 0; p < x.edge.count; ++p) {
+        const Piece& piece = x.edge.piece(p);
+        if (!(piece.duration > 0.0)) continue;
+        if constexpr (mechanical) {
+          const int steps = substeps_for(piece.duration, options_.step);
+          const double tau = piece.duration / steps;
+          for (int k = 0; k < steps; ++k)
+            controls.append(tracking_torque(simulated, at, piece.action, k, tau), tau);
+          at = arc_state(at, piece.action, piece.duration);
+        } else {
+          controls.append(piece.action, piece.duration);
+        }
+      }
     }
     if (accept)
       return accept_controls(sys_, checker_, goal_, x0_, std::move(controls), options_.step, result, clock_.start(),
@@ -867,7 +1062,13 @@ private:
       const double total = v.edge.duration();
       t.states.push_back(v.state);
       t.parents.push_back(v.parent);
-      t.actions.push_back(v.edge.piece(0).action);
+      if constexpr (mechanical) {  // the torques at the edge's start
+        t.actions.push_back(v.parent < 0 ? v.edge.piece(0).action
+                                         : torque_at(vertices_[static_cast<std::size_t>(v.parent)].state,
+                                                     v.edge.piece(0).action));
+      } else {
+        t.actions.push_back(v.edge.piece(0).action);
+      }
       t.durations.push_back(total);
       t.swath_begin.push_back(t.swath.size());
       if (v.parent < 0) continue;
@@ -900,7 +1101,7 @@ private:
   Eigen::VectorXd lower_, upper_, accel_, goal_lo_, goal_hi_, unit_;
   Eigen::VectorXi index_bound_;
   double dt_ = 0.0, delta_ = 0.0, target_length_ = 0.0;
-  int subdivisions_ = 1;
+  int subdivisions_ = 1, levels_ = 1;
   bool certify_ = false;
   std::vector<Vertex> vertices_;
   FlatIndexMap index_of_;
@@ -918,18 +1119,20 @@ inline constexpr bool is_integrator_chain<systems::IntegratorChain<Order, Dim>> 
 
 }  // namespace detail
 
-/// The integrator lattice planner (see the file comment) from `start` to `goal`: Delta t =
-/// options.primitive_duration (halved up to options.max_refinements times when the lattice is
-/// exhausted), options.lattice_subdivisions > 1 for the speed-adaptive lattice, search by
-/// options.lattice_search, the plan re-simulated with RK4 at options.step. `bounds` bound every
-/// coordinate of the lattice (finite). Throws kinoplan::invalid_argument for a system other than
-/// a chain of integrators of order 1 to 3, bad options, a start that is not valid.
+/// The lattice planner (see the file comment) from `start` to `goal`, on the integrator lattice
+/// of a chain of integrators or on the acceleration lattice of a fully actuated mechanical
+/// system: Delta t = options.primitive_duration (halved up to options.max_refinements times
+/// when the lattice is exhausted), options.lattice_subdivisions > 1 for the speed-adaptive
+/// lattice, options.lattice_action_levels for U_d, search by options.lattice_search, the plan
+/// re-simulated with RK4 at options.step. `bounds` bound every coordinate of the lattice
+/// (finite). Throws kinoplan::invalid_argument for another system, bad options, a start that is
+/// not valid, an arm without finite torque limits.
 template <System S, class Checker>
 PlanResult<S> lattice(const S& sys, const Checker& checker, const typename S::State& start, const Goal& goal,
                       const collision::StateBounds& bounds, const PlannerOptions& options) {
-  if constexpr (!detail::is_integrator_chain<S>) {
-    check::fail("lattice", "the integrator lattice applies to chains of integrators (Integrators) of order 1 to 3 "
-                           "only");
+  if constexpr (!detail::is_integrator_chain<S> && !FullyActuatedMechanical<S>) {
+    check::fail("lattice", "the lattice applies to chains of integrators (Integrators) of order 1 to 3 and to fully "
+                           "actuated mechanical systems with inverse dynamics (TwoLinkArm) only");
   } else {
     const typename S::State x0 = detail::checked_start(sys, checker, start, goal, options, "lattice");
     detail::LatticeRun<S, Checker> run(sys, checker, x0, goal, bounds, options);

@@ -14,7 +14,8 @@
 ///   rrt-steer     RRT connecting exactly with a steering function (14.4.4)     steer.hpp
 ///   prm-steer     roadmap of exact steering edges, Dijkstra (14.4.4)           steer.hpp
 ///   rrt*-steer    RRT* (Karaman-Frazzoli) with exact steering, anytime          steer.hpp
-///   lattice       A* on the double-integrator lattice (14.23), Section 14.4.1   lattice.hpp
+///   lattice       A* on the integrator lattices (14.23), or on the acceleration
+///                 lattice of a fully actuated arm (Figure 14.15), Section 14.4.1 lattice.hpp
 ///   cell          cell-based search (Barraquand-Latombe), Figure 14.17           cell.hpp
 ///   cell-backward cell-based search from X_G in reverse time (14.20)             cell.hpp
 ///   cell-bidirectional  cell-based search from both ends, gap closed by steering cell.hpp
@@ -97,6 +98,7 @@ inline const std::vector<PlannerOptionField>& planner_option_fields() {
       {"lattice_search", &O::lattice_search},
       {"max_refinements", &O::max_refinements},
       {"lattice_subdivisions", &O::lattice_subdivisions},
+      {"lattice_action_levels", &O::lattice_action_levels},
       {"cells_per_axis", &O::cells_per_axis},
       {"lattice_headings", &O::lattice_headings},
       {"lattice_resolution", &O::lattice_resolution},

@@ -179,6 +179,44 @@ public:
 
   Configuration configuration(const State& x) const { return x.head<2>(); }
 
+  /// Inverse dynamics: the torques u = M(q) q'' + C(q, q') q' + g(q) of (13.142) that give the
+  /// acceleration q'' at (q, q'); (13.161), corrected. The map from u to q'' at a fixed (q, q')
+  /// is affine, so the accelerations the torque box allows, U'(q, q') of (14.24), form a
+  /// parallelogram (Figure 14.15a).
+  Action inverse_dynamics(const Configuration& q, const Configuration& qdot, const Configuration& qddot) const {
+    double s2, c2;
+    math::sincos(q(1), s2, c2);
+    const double c1 = math::cos(q(0)), c12 = math::cos(q(0) + q(1));
+    const double w1 = qdot(0), w2 = qdot(1);
+    const double r = m2_d1_l2_ * s2;
+    const double m11 = m11_constant_ + 2.0 * m2_d1_l2_ * c2;
+    const double m12 = m22_ + m2_d1_l2_ * c2;
+    const double g2 = gravity_m2_l2_ * c12;
+    return {m11 * qddot(0) + m12 * qddot(1) - r * (2.0 * w1 * w2 + w2 * w2) + gravity_first_ * c1 + g2,
+            m12 * qddot(0) + m22_ * qddot(1) + r * w1 * w1 + g2};
+  }
+
+  /// A bound on |du_i/dt| along the arc of constant acceleration a = qddot from the speeds
+  /// w(0) = qdot_start to w(T) = qdot_end (q' = w(t), w' = a): the safety margin of Figure 14.15b
+  /// per unit time. Each of w_1, w_2, w_1 + w_2 is affine in t, so its largest magnitude is at an
+  /// end. With B = m2 d1 l2, G1 = g (m1 l1 + m2 d1), G2 = g m2 l2, differentiating
+  /// inverse_dynamics along the arc (dm11/dt = -2 B sin theta2 w2, dm12/dt = -B sin theta2 w2,
+  /// dr/dt = B cos theta2 w2, m22 constant) and bounding |sin|, |cos| by 1:
+  ///
+  ///     |du_1/dt| <= B (|w2| (4 |a1| + 3 |a2|) + 2 |w1| |a2| + w2^2 (2 |w1| + |w2|)) + G1 |w1| + G2 |w1 + w2|
+  ///     |du_2/dt| <= B (|w2| |a1| + |w2| w1^2 + 2 |w1| |a1|) + G2 |w1 + w2|
+  Action torque_rate_bound(const Configuration& qdot_start, const Configuration& qdot_end,
+                           const Configuration& qddot) const {
+    const double w1 = std::max(std::abs(qdot_start(0)), std::abs(qdot_end(0)));
+    const double w2 = std::max(std::abs(qdot_start(1)), std::abs(qdot_end(1)));
+    const double w12 = std::max(std::abs(qdot_start(0) + qdot_start(1)), std::abs(qdot_end(0) + qdot_end(1)));
+    const double a1 = std::abs(qddot(0)), a2 = std::abs(qddot(1));
+    const double b = m2_d1_l2_;
+    return {b * (w2 * (4.0 * a1 + 3.0 * a2) + 2.0 * w1 * a2 + w2 * w2 * (2.0 * w1 + w2)) + gravity_first_ * w1 +
+                gravity_m2_l2_ * w12,
+            b * (w2 * a1 + w2 * w1 * w1 + 2.0 * w1 * a1) + gravity_m2_l2_ * w12};
+  }
+
   /// Kinetic energy q'^T M q' / 2 (13.126).
   double kinetic_energy(const State& x) const {
     const Configuration qdot = x.tail<2>();
