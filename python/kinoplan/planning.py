@@ -150,7 +150,9 @@ def plan(
             the steering function where there is one); for the simple car
             (Dubins, Reeds-Shepp or continuous speeds) ``"lattice-primitives"`` (weighted A* or
             ARA* on a motion-primitive lattice over the world rasterised in the start's frame,
-            Section 14.2.3; docs/planners.md).
+            Section 14.2.3; docs/planners.md); for the second-order car ``"maneuver-automaton"``
+            (the car with gears as a maneuver automaton, Figure 14.8: trims and maneuvers searched
+            over X x M, reversing only through the stopped car).
         time_limit: seconds of planning (> 0; ``None``: the scenario's own time limit, else 1 s).
         seed: the seed of the planner's random numbers; the same seed gives the same plan (unless
             the time limit cuts the run short).

@@ -55,7 +55,7 @@ catch_discover_tests(kinoplan_planner_tests)
 # The reachability tree and graph (Section 14.2.2, Example 14.4) and systematic search under
 # differential constraints: the double-integrator lattice (Section
 # 14.4.1) and cell-based search (Section 14.4.2).
-add_executable(kinoplan_search_tests test_lattice.cpp test_cell.cpp test_reachability.cpp test_primitive_lattice.cpp
+add_executable(kinoplan_search_tests test_lattice.cpp test_cell.cpp test_maneuver_automaton.cpp test_reachability.cpp test_primitive_lattice.cpp
                                      test_lattice_primitives.cpp)
 target_link_libraries(kinoplan_search_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_project_flags)
 catch_discover_tests(kinoplan_search_tests)

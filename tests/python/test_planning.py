@@ -28,6 +28,7 @@ CASES = {
     "cell-backward": "bug_trap",
     "cell-bidirectional": "bug_trap",
     "lattice-primitives": "bug_trap",
+    "maneuver-automaton": "second_order_car",
 }
 
 

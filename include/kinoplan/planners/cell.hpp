@@ -78,6 +78,81 @@ enum class CellDirection {
 
 namespace detail {
 
+/// The cubical partition of X (see the file comment): each real coordinate's sample interval and
+/// each angle's circle in `cells` equal cells, a quaternion block's four components over [-1, 1];
+/// a cell is numbered in mixed radix. Shared by the cell-based search and the maneuver
+/// automaton's search (maneuver_automaton.hpp).
+class CellPartition {
+public:
+  CellPartition(const Topology& system, const collision::StateBounds& bounds, const char* where)
+      : topology_(sample_topology(system, bounds, where)), where_(where) {}
+
+  /// Sets the cells per axis (>= 1), checking that cells^dim can be numbered.
+  void set_cells(int cells) {
+    cells_ = cells;
+    const double count = std::pow(static_cast<double>(cells_), topology_.dim());
+    if (!(count < 1.8e19))
+      check::fail(where_, "cells_per_axis^dim = " + std::to_string(cells_) + "^" + std::to_string(topology_.dim()) +
+                             " cells are too many to number (fewer cells per axis, or fewer refinements)");
+  }
+  int cells() const { return cells_; }
+
+  /// Whether every real coordinate of x lies within its sample interval.
+  template <class State>
+  bool in_bounds(const State& x) const {
+    for (int i = 0; i < topology_.dim(); ++i)
+      if (topology_.kind(i) == CoordinateKind::real && !(x(i) >= topology_.lower(i) && x(i) <= topology_.upper(i)))
+        return false;
+    return true;
+  }
+
+  /// The cell of each coordinate in [0, cells), combined in mixed radix. A quaternion block
+  /// takes the sign that makes its first nonzero component positive (q and -q are one rotation).
+  template <class State>
+  std::uint64_t key(const State& x) const {
+    std::uint64_t key = 0;
+    const auto n = static_cast<std::uint64_t>(cells_);
+    for (int i = 0; i < topology_.dim(); ++i) {
+      double fraction = 0.0;
+      switch (topology_.kind(i)) {
+        case CoordinateKind::real: {
+          const double lo = topology_.lower(i), hi = topology_.upper(i);
+          fraction = hi > lo ? (x(i) - lo) / (hi - lo) : 0.0;
+          break;
+        }
+        case CoordinateKind::angle:
+          fraction = (x(i) + std::numbers::pi) / (2.0 * std::numbers::pi);
+          fraction -= std::floor(fraction);  // whatever range the angle is given in
+          break;
+        case CoordinateKind::quaternion: {
+          double sign = 1.0;
+          for (int j = 0; j < 4; ++j)
+            if (x(i + j) != 0.0) {
+              sign = x(i + j) > 0.0 ? 1.0 : -1.0;
+              break;
+            }
+          for (int j = 0; j < 4; ++j)
+            key = key * n + cell_index(0.5 * (sign * x(i + j) / x.segment(i, 4).norm() + 1.0));
+          i += 3;
+          continue;
+        }
+      }
+      key = key * n + cell_index(fraction);
+    }
+    return key;
+  }
+
+private:
+  std::uint64_t cell_index(double fraction) const {
+    const double c = std::floor(fraction * cells_);
+    return static_cast<std::uint64_t>(std::clamp(c, 0.0, static_cast<double>(cells_ - 1)));
+  }
+
+  Topology topology_;
+  const char* where_;
+  int cells_ = 1;
+};
+
 /// One run of the cell-based search of cell.hpp.
 template <System S, class Checker>
 class CellSearchRun {
@@ -89,7 +164,7 @@ public:
                 const collision::StateBounds& bounds, const PlannerOptions& options,
                 CellDirection direction = CellDirection::forward, const char* where = "cell")
       : sys_(sys), reversed_(sys), checker_(checker), goal_(goal), options_(options), clock_(options_), x0_(start),
-        topology_(sample_topology(sys.topology(), bounds, where)), direction_(direction), where_(where),
+        partition_(sys.topology(), bounds, where), direction_(direction), where_(where),
         bridge_(sys, checker, options_.step, direction != CellDirection::forward, where) {}
 
   PlanResult<S> run() {
@@ -110,7 +185,7 @@ public:
   }
 
   /// The cells per axis of the last resolution searched.
-  int cells_per_axis() const { return cells_; }
+  int cells_per_axis() const { return partition_.cells(); }
   /// The cell number of x at the last resolution (two states share a cell iff equal numbers).
   std::uint64_t cell_of(const State& x) const { return cell_key(x); }
   /// The vertices of the last resolution's forward search graph.
@@ -141,8 +216,7 @@ private:
       side.queue.clear();
     }
     best_vertex_ = -1;
-    cells_ = options_.cells_per_axis << level;
-    check_cell_count();
+    partition_.set_cells(options_.cells_per_axis << level);
     const DiscreteTimeModel<Action> model = discrete_time_model(sys_, options_, level, where_);
     path_.assign(static_cast<std::size_t>(model.steps + 1), x0_);
     best_distance_ = std::min(best_distance_, goal_.distance(x0_));
@@ -295,58 +369,8 @@ private:
     return tree;
   }
 
-  bool in_bounds(const State& x) const {
-    for (int i = 0; i < topology_.dim(); ++i)
-      if (topology_.kind(i) == CoordinateKind::real && !(x(i) >= topology_.lower(i) && x(i) <= topology_.upper(i)))
-        return false;
-    return true;
-  }
-
-  // The cell of each coordinate in [0, cells_), combined in mixed radix (cells_^n < 2^64 checked
-  // per resolution). A quaternion block takes the sign that makes its first nonzero component
-  // positive (q and -q are one rotation).
-  std::uint64_t cell_key(const State& x) const {
-    std::uint64_t key = 0;
-    const auto n = static_cast<std::uint64_t>(cells_);
-    for (int i = 0; i < topology_.dim(); ++i) {
-      double fraction = 0.0;
-      switch (topology_.kind(i)) {
-        case CoordinateKind::real: {
-          const double lo = topology_.lower(i), hi = topology_.upper(i);
-          fraction = hi > lo ? (x(i) - lo) / (hi - lo) : 0.0;
-          break;
-        }
-        case CoordinateKind::angle:
-          fraction = (x(i) + std::numbers::pi) / (2.0 * std::numbers::pi);
-          fraction -= std::floor(fraction);  // whatever range the angle is given in
-          break;
-        case CoordinateKind::quaternion: {
-          double sign = 1.0;
-          for (int j = 0; j < 4; ++j)
-            if (x(i + j) != 0.0) {
-              sign = x(i + j) > 0.0 ? 1.0 : -1.0;
-              break;
-            }
-          for (int j = 0; j < 4; ++j)
-            key = key * n + cell_index(0.5 * (sign * x(i + j) / x.segment(i, 4).norm() + 1.0));
-          i += 3;
-          continue;
-        }
-      }
-      key = key * n + cell_index(fraction);
-    }
-    return key;
-  }
-  std::uint64_t cell_index(double fraction) const {
-    const double c = std::floor(fraction * cells_);
-    return static_cast<std::uint64_t>(std::clamp(c, 0.0, static_cast<double>(cells_ - 1)));
-  }
-  void check_cell_count() const {
-    const double count = std::pow(static_cast<double>(cells_), topology_.dim());
-    if (!(count < 1.8e19))
-      check::fail(where_, "cells_per_axis^dim = " + std::to_string(cells_) + "^" + std::to_string(topology_.dim()) +
-                             " cells are too many to number (fewer cells per axis, or fewer refinements)");
-  }
+  bool in_bounds(const State& x) const { return partition_.in_bounds(x); }
+  std::uint64_t cell_key(const State& x) const { return partition_.key(x); }
 
   const S& sys_;
   ReversedSystem<S> reversed_;
@@ -355,12 +379,11 @@ private:
   const PlannerOptions& options_;
   RunClock<S> clock_;
   State x0_;
-  Topology topology_;
+  CellPartition partition_;
   CellDirection direction_;
   const char* where_;
   SteeringShot<S, Checker> bridge_;  // closes the gap where the trees meet, when S can steer
   PlannerStats stats_;
-  int cells_ = 0;
   Side sides_[2];
   std::vector<State> path_;
   int best_vertex_ = -1;

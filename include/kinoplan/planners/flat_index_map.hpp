@@ -37,6 +37,19 @@ public:
     ++size_;
   }
 
+  /// Stores id for k, replacing the id stored for k if there is one.
+  void assign(std::uint64_t k, int id) {
+    if (!keys_.empty())
+      for (std::size_t i = slot(k);; i = (i + 1) & (keys_.size() - 1)) {
+        if (keys_[i] == k) {
+          values_[i] = id;
+          return;
+        }
+        if (keys_[i] == empty_key) break;
+      }
+    insert(k, id);
+  }
+
 private:
   std::size_t slot(std::uint64_t k) const {
     k ^= k >> 33;  // the finaliser of MurmurHash3: neighbouring lattice keys spread out

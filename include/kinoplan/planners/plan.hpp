@@ -21,6 +21,8 @@
 ///   cell-bidirectional  cell-based search from both ends, gap closed by steering cell.hpp
 ///   lattice-primitives  weighted A* / ARA* on a motion-primitive lattice over the
 ///                 rasterised world, simple car only (Section 14.2.3)         lattice_primitives.hpp
+///   maneuver-automaton  search over X x M of the car with gears' maneuver automaton
+///                 (Figure 14.8), second-order car only                  maneuver_automaton.hpp
 ///
 /// A planner that does not apply to a system (a steering planner for a system without an exact
 /// BVP solver) throws kinoplan::invalid_argument saying so.
@@ -42,6 +44,7 @@
 #include "kinoplan/planners/est.hpp"
 #include "kinoplan/planners/lattice.hpp"
 #include "kinoplan/planners/lattice_primitives.hpp"
+#include "kinoplan/planners/maneuver_automaton.hpp"
 #include "kinoplan/planners/potential.hpp"
 #include "kinoplan/planners/rdt.hpp"
 #include "kinoplan/planners/sst.hpp"
@@ -53,7 +56,8 @@ namespace kinoplan::planners {
 inline const std::vector<std::string>& planner_names() {
   static const std::vector<std::string> names = {"rrt", "rrt-random", "birrt", "rrt-rc", "sst", "est", "potential",
                                                  "rrt-steer", "prm-steer", "rrt*-steer", "lattice", "cell",
-                                                 "cell-backward", "cell-bidirectional", "lattice-primitives"};
+                                                 "cell-backward", "cell-bidirectional", "lattice-primitives",
+                                                 "maneuver-automaton"};
   return names;
 }
 
@@ -165,6 +169,16 @@ PlanResult<S> plan(std::string_view planner, const S& sys, const Checker& checke
       return lattice_primitives(sys, checker, start, goal, sample_bounds, options);
     else
       check::fail("lattice-primitives", "applies to the simple car (SimpleCar) in a planar world only");
+  }
+  if (planner == "maneuver-automaton") {
+    if constexpr (std::is_same_v<S, systems::SecondOrderCar>) {
+      options.validate("maneuver-automaton");
+      const auto automaton = default_car_with_gears(sys, options.step);
+      return maneuver_search(sys, checker, automaton, start, goal, sample_bounds, options);
+    } else {
+      check::fail("maneuver-automaton", "applies to the second-order car (SecondOrderCar) only: its automaton is the "
+                                        "car with gears");
+    }
   }
   detail::unknown_planner("plan", planner);
 }
