@@ -162,19 +162,10 @@ public:
 
   /// (13.148): x' = (q', M^-1 (u - C q' - g)), with M^-1 of the 2 x 2 matrix in closed form.
   State f(const State& x, const Action& u) const {
-    double s2, c2;
-    math::sincos(x(1), s2, c2);
-    const double c1 = math::cos(x(0)), c12 = math::cos(x(0) + x(1));
-    const double w1 = x(2), w2 = x(3);
-    const double r = m2_d1_l2_ * s2;
-    const double m11 = m11_constant_ + 2.0 * m2_d1_l2_ * c2;
-    const double m12 = m22_ + m2_d1_l2_ * c2;
-    const double g2 = gravity_m2_l2_ * c12;
-    // Right-hand side u - C q' - g with C q' = (-2 r w1 w2 - r w2^2, r w1^2).
-    const double b1 = u(0) + r * (2.0 * w1 * w2 + w2 * w2) - (gravity_first_ * c1 + g2);
-    const double b2 = u(1) - r * w1 * w1 - g2;
-    const double inverse_det = 1.0 / (m11 * m22_ - m12 * m12);
-    return {w1, w2, (m22_ * b1 - m12 * b2) * inverse_det, (m11 * b2 - m12 * b1) * inverse_det};
+    const Terms t = terms(x(0), x(1), x(2), x(3));
+    const double b1 = u(0) - t.bias1, b2 = u(1) - t.bias2;
+    const double inverse_det = 1.0 / (t.m11 * m22_ - t.m12 * t.m12);
+    return {x(2), x(3), (m22_ * b1 - t.m12 * b2) * inverse_det, (t.m11 * b2 - t.m12 * b1) * inverse_det};
   }
 
   Configuration configuration(const State& x) const { return x.head<2>(); }
@@ -184,16 +175,8 @@ public:
   /// is affine, so the accelerations the torque box allows, U'(q, q') of (14.24), form a
   /// parallelogram (Figure 14.15a).
   Action inverse_dynamics(const Configuration& q, const Configuration& qdot, const Configuration& qddot) const {
-    double s2, c2;
-    math::sincos(q(1), s2, c2);
-    const double c1 = math::cos(q(0)), c12 = math::cos(q(0) + q(1));
-    const double w1 = qdot(0), w2 = qdot(1);
-    const double r = m2_d1_l2_ * s2;
-    const double m11 = m11_constant_ + 2.0 * m2_d1_l2_ * c2;
-    const double m12 = m22_ + m2_d1_l2_ * c2;
-    const double g2 = gravity_m2_l2_ * c12;
-    return {m11 * qddot(0) + m12 * qddot(1) - r * (2.0 * w1 * w2 + w2 * w2) + gravity_first_ * c1 + g2,
-            m12 * qddot(0) + m22_ * qddot(1) + r * w1 * w1 + g2};
+    const Terms t = terms(q(0), q(1), qdot(0), qdot(1));
+    return {t.m11 * qddot(0) + t.m12 * qddot(1) + t.bias1, t.m12 * qddot(0) + m22_ * qddot(1) + t.bias2};
   }
 
   /// A bound on |du_i/dt| along the arc of constant acceleration a = qddot from the speeds
@@ -236,6 +219,21 @@ public:
   std::vector<std::string> action_names() const { return {"u1", "u2"}; }
 
 private:
+  // The state-dependent parts of (13.161), corrected: m11, m12 (m22 is constant) and the bias
+  // C(q, q') q' + g(q) = (-2 r w1 w2 - r w2^2 + g1, r w1^2 + g2), r = m2 d1 l2 sin theta2.
+  struct Terms {
+    double m11, m12, bias1, bias2;
+  };
+  Terms terms(double theta1, double theta2, double w1, double w2) const {
+    double s2, c2;
+    math::sincos(theta2, s2, c2);
+    const double c1 = math::cos(theta1), c12 = math::cos(theta1 + theta2);
+    const double r = m2_d1_l2_ * s2;
+    const double g2 = gravity_m2_l2_ * c12;
+    return {m11_constant_ + 2.0 * m2_d1_l2_ * c2, m22_ + m2_d1_l2_ * c2,
+            gravity_first_ * c1 + g2 - r * (2.0 * w1 * w2 + w2 * w2), r * w1 * w1 + g2};
+  }
+
   TwoLinkArmParameters p_;
   // Constant parts of (13.156) and (13.158).
   double m22_ = p_.I2 + p_.m2 * p_.l2 * p_.l2;
