@@ -272,6 +272,10 @@ public:
                   check::format_number(start(c));
       check::fail(where, "x_I is in no mode of the automaton (" + values + ")");
     }
+    for (const auto& mode : automaton.modes()) {
+      trims_.emplace_back();
+      trims_.back().append(mode.hold, options.primitive_duration);
+    }
     for (int i = 0; i < 2; ++i) {
       double half = std::numeric_limits<double>::infinity();
       if (goal.tolerance()) half = (*goal.tolerance())(i);
@@ -328,11 +332,9 @@ private:
   };
 
   // The primitive's controls: the trim of `mode` for Delta t, or the maneuver.
-  ActionTrajectoryOf<S> primitive_controls(int mode, int primitive) const {
+  const ActionTrajectoryOf<S>& primitive_controls(int mode, int primitive) const {
     if (primitive >= 0) return automaton_.maneuvers()[static_cast<std::size_t>(primitive)].controls;
-    ActionTrajectoryOf<S> trim;
-    trim.append(automaton_.modes()[static_cast<std::size_t>(mode)].hold, options_.primitive_duration);
-    return trim;
+    return trims_[static_cast<std::size_t>(mode)];
   }
 
   std::string search(int level, PlanResult<S>& result) {
@@ -379,7 +381,7 @@ private:
   // (14.13) on X x M: the primitive simulated from the vertex (RK4, step h), cut at its first
   // state in X_G; kept when violation-free and its (cell, mode) is new.
   bool try_primitive(int current, const Vertex& from, int primitive, int to, PlanResult<S>& result) {
-    const ActionTrajectoryOf<S> controls = primitive_controls(from.mode, primitive);
+    const ActionTrajectoryOf<S>& controls = primitive_controls(from.mode, primitive);
     path_.assign(1, from.state);
     times_.assign(1, 0.0);
     RK4 integrator;
@@ -450,7 +452,7 @@ private:
     for (const int u : chain) {
       const Vertex& vertex = vertices_[static_cast<std::size_t>(u)];
       double left = vertex.duration;
-      const auto primitive = primitive_controls(vertices_[static_cast<std::size_t>(vertex.parent)].mode, vertex.primitive);
+      const auto& primitive = primitive_controls(vertices_[static_cast<std::size_t>(vertex.parent)].mode, vertex.primitive);
       for (const auto& segment : primitive.segments()) {
         const double d = std::min(left, segment.duration);
         if (d > 0.0) controls.append(segment.action, d);
@@ -490,7 +492,7 @@ private:
         continue;
       }
       const Vertex& parent = vertices_[static_cast<std::size_t>(v.parent)];
-      const auto controls = primitive_controls(parent.mode, v.primitive);
+      const auto& controls = primitive_controls(parent.mode, v.primitive);
       t.actions.push_back(controls.segments().front().action);
       State x = parent.state;
       double begin = 0.0;
@@ -525,6 +527,7 @@ private:
   std::vector<Vertex> vertices_;
   FlatIndexMap visited_;
   std::priority_queue<Entry, std::vector<Entry>, Later> open_;
+  std::vector<ActionTrajectoryOf<S>> trims_;  // each mode's trim held for Delta t
   std::vector<State> path_;
   std::vector<double> times_;
   int best_vertex_ = -1, plan_vertex_ = -1;
