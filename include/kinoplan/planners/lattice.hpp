@@ -122,6 +122,7 @@
 #include "kinoplan/core/goal.hpp"
 #include "kinoplan/core/trajectory.hpp"
 #include "kinoplan/planners/common.hpp"
+#include "kinoplan/collision/robot2d.hpp"
 #include "kinoplan/planners/flat_index_map.hpp"
 #include "kinoplan/planners/rdt.hpp"
 #include "kinoplan/planners/verify.hpp"
