@@ -33,6 +33,8 @@
 #include "kinoplan/planners/rdt.hpp"
 #include "kinoplan/planners/reachability.hpp"
 #include "kinoplan/planners/tree.hpp"
+#include "kinoplan/feedback/grid.hpp"
+#include "kinoplan/feedback/value_iteration.hpp"
 #include "kinoplan/curves/balkcom_mason.hpp"
 #include "kinoplan/curves/dubins.hpp"
 #include "kinoplan/curves/path.hpp"

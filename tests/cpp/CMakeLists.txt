@@ -60,6 +60,15 @@ add_executable(kinoplan_search_tests test_lattice.cpp test_cell.cpp test_maneuve
 target_link_libraries(kinoplan_search_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_project_flags)
 catch_discover_tests(kinoplan_search_tests)
 
+# Feedback planning (Section 14.5): value iteration with interpolation against the analytic
+# minimum time of the double integrator, its two solvers against each other, closed-loop rollouts.
+add_executable(kinoplan_feedback_tests test_value_iteration.cpp)
+target_link_libraries(kinoplan_feedback_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_project_flags)
+if(KINOPLAN_SANITIZE)
+  target_compile_definitions(kinoplan_feedback_tests PRIVATE KINOPLAN_SANITIZED_TESTS)  # coarser grids
+endif()
+catch_discover_tests(kinoplan_feedback_tests)
+
 # Scenario files and the built-in scenario library.
 add_executable(kinoplan_scenario_tests test_scenario.cpp)
 target_link_libraries(kinoplan_scenario_tests PRIVATE kinoplan Catch2::Catch2WithMain kinoplan_project_flags)
