@@ -20,6 +20,7 @@ pybind11_add_module(_core
   src/bind_curves.cpp
   src/bind_collision.cpp
   src/bind_planners.cpp
+  src/bind_feedback.cpp
   src/bind_lattice.cpp)
 target_link_libraries(_core PRIVATE kinoplan kinoplan_project_flags)
 if(SKBUILD)

@@ -31,7 +31,8 @@ from ._simulate import INTEGRATORS, Trajectory, simulate
 from . import scenarios  # after Scenario: scenarios.get builds Scenario objects
 from .planning import OPTIONS, PLANNERS, PlanResult, PlanTree, plan
 from . import lattice
+from . import feedback
 
 __all__ = ["__version__", "systems", "games", "curves", "plot", "scenarios", "simulate", "Trajectory", "INTEGRATORS",
            "World2D", "World3D", "Robot", "Goal", "ValidityChecker", "TrajectoryValidity", "Scenario", "ScenarioError",
-           "plan", "PlanResult", "PlanTree", "PLANNERS", "OPTIONS", "lattice"]
+           "plan", "PlanResult", "PlanTree", "PLANNERS", "OPTIONS", "lattice", "feedback"]

@@ -6,6 +6,7 @@ import math
 from typing import Any, Optional
 
 import numpy as np
+from builtins import slice as builtins_slice
 
 #: Body outline of the car drawn along car paths, in units of the turning radius: the rear axle
 #: at the origin (13.15), length 1.4 rho with 0.3 rho of overhang behind, width 0.7 rho.
@@ -324,3 +325,51 @@ def _draw_outline_2d(ax: Any, robot: Any, q: np.ndarray, color: str) -> None:
     for body, pose in zip(robot.bodies, robot.poses(q)):
         outline = _shape_outline(body, pose)
         ax.fill(outline[:, 0], outline[:, 1], facecolor="none", edgecolor=color, linewidth=0.7, alpha=0.7)
+
+
+def value_function(vi: Any, slice: Optional[dict] = None, ax: Optional[Any] = None, levels: int = 20,
+                   title: Optional[str] = None) -> Any:
+    """Level sets of a solved ``kp.feedback.ValueIteration``'s cost-to-go G* over two axes.
+
+    Args:
+        vi: the value iteration (after ``solve``).
+        slice: for a grid of more than 2 axes, ``{axis: value}`` for every axis but two (the
+            nearest grid line is used); by default axes 2, 3, ... at the grid line nearest 0.
+        ax: matplotlib axes to draw on (a new figure when None).
+        levels: number of filled contour levels; the reach of X_G is coloured, the rest blank.
+        title: the axes title (default: the slice).
+
+    Returns the axes.
+    """
+    import matplotlib.pyplot as plt
+
+    grid = vi.grid
+    values = vi.cost_to_go
+    if grid.dim < 2:
+        raise ValueError("plot.value_function: the grid needs at least 2 axes")
+    fixed = dict(slice or {})
+    if slice is None:
+        for i in range(2, grid.dim):
+            fixed[i] = 0.0
+    shown = [i for i in range(grid.dim) if i not in fixed]
+    if len(shown) != 2:
+        raise ValueError(f"plot.value_function: slice must fix all axes but two, it leaves {shown}")
+    index: list = [builtins_slice(None)] * grid.dim
+    for axis, value in fixed.items():
+        coords = grid.axis(axis)
+        index[axis] = int(np.argmin(np.abs(coords - value)))
+    plane = values[tuple(index)]
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 5))
+    a, b = (grid.axis(shown[0]), grid.axis(shown[1]))
+    finite = np.where(np.isfinite(plane), plane, np.nan)
+    contour = ax.contourf(a, b, finite.T, levels=levels, cmap="viridis")
+    ax.contour(a, b, finite.T, levels=contour.levels[::4], colors="white", linewidths=0.5)
+    ax.figure.colorbar(contour, ax=ax, label="cost-to-go G*")
+    names = list(getattr(vi.system, "state_names", [])) or [f"x{i}" for i in range(grid.dim)]
+    ax.set_xlabel(names[shown[0]])
+    ax.set_ylabel(names[shown[1]])
+    if title is None:
+        title = ", ".join(f"{names[k]} = {grid.axis(k)[v]:.3g}" for k, v in ((k, index[k]) for k in fixed)) or "G*"
+    ax.set_title(title)
+    return ax

@@ -201,19 +201,6 @@ Goal goal_from(py::handle obj, const Topology& topology, const char* where) {
 
 // ---- validity checkers --------------------------------------------------------------------------
 
-/// A validity checker for any scenario system, its concrete type erased behind std::function (the
-/// calls from Python cost far more than the indirection).
-struct Checker {
-  int state_dim = 0;
-  bool python_constraints = false;
-  std::shared_ptr<const void> keep_alive;  // the world (the checker refers to it)
-  std::function<bool(const Eigen::VectorXd&)> is_valid;
-  std::function<bool(const Eigen::VectorXd&)> satisfies_constraints;
-  std::function<double(const Eigen::VectorXd&)> clearance;
-  std::function<bool(const Eigen::VectorXd&, const Eigen::VectorXd&)> segment_valid;
-  std::function<collision::TrajectoryValidity(const Eigen::VectorXd&, const Eigen::MatrixXd&)> trajectory_valid;
-};
-
 Checker make_checker(const ScenarioSystem& system, const ScenarioWorld& world, const ScenarioRobot& robot,
                      double tolerance, std::optional<collision::StateBounds> bounds, const py::object& constraints) {
   std::vector<std::function<double(const Eigen::VectorXd&)>> hs;
@@ -241,6 +228,8 @@ Checker make_checker(const ScenarioSystem& system, const ScenarioWorld& world, c
         auto c = std::make_shared<C>(checker);
         const int n = sys.state_dim();
         out.state_dim = n;
+        out.typed = c;
+        out.typed_type = typeid(C);
         auto state = [n](const Eigen::VectorXd& x, const char* where, const char* name) {
           return to_vector<State>(x, n, where, name);
         };

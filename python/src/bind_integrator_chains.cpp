@@ -8,10 +8,6 @@ namespace kinoplan::python {
 namespace {
 
 using systems::IntegratorChain;
-using AnyChain = std::variant<IntegratorChain<1, 1>, IntegratorChain<2, 1>, IntegratorChain<3, 1>,
-                              IntegratorChain<1, 2>, IntegratorChain<2, 2>, IntegratorChain<3, 2>,
-                              IntegratorChain<1, 3>, IntegratorChain<2, 3>, IntegratorChain<3, 3>,
-                              IntegratorChain<>>;
 
 template <std::size_t I = 0>
 AnyChain make_chain(int order, int dim, double u_max) {
@@ -27,11 +23,6 @@ AnyChain make_chain(int order, int dim, double u_max) {
     return IntegratorChain<>(order, dim, u_max);
   }
 }
-
-// A named wrapper: pybind11 would otherwise treat the std::variant itself as a convertible value.
-struct Integrators {
-  AnyChain chain;
-};
 
 struct VariantAccess {
   template <class F>

@@ -5,8 +5,12 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <functional>
+#include <memory>
 #include <string>
+#include <typeindex>
 #include <utility>
+#include <variant>
 
 #include <kinoplan/kinoplan.hpp>
 
@@ -149,6 +153,35 @@ struct DirectAccess {
   }
 };
 
+/// The Python `Integrators`: a chain of integrators of any order and dimension, fixed-size
+/// where the variant has the sizes (bind_integrator_chains.cpp).
+using AnyChain = std::variant<systems::IntegratorChain<1, 1>, systems::IntegratorChain<2, 1>, systems::IntegratorChain<3, 1>,
+                              systems::IntegratorChain<1, 2>, systems::IntegratorChain<2, 2>, systems::IntegratorChain<3, 2>,
+                              systems::IntegratorChain<1, 3>, systems::IntegratorChain<2, 3>, systems::IntegratorChain<3, 3>,
+                              systems::IntegratorChain<>>;
+
+// A named wrapper: pybind11 would otherwise treat the std::variant itself as a convertible value.
+struct Integrators {
+  AnyChain chain;
+};
+
+/// The Python `ValidityChecker` (bind_collision.cpp): a checker for any scenario system, its
+/// concrete type erased behind std::function (the calls from Python cost far more than the
+/// indirection). `typed` holds the concrete checker, of type `typed_type`, for C++ code that
+/// can use it directly (the value iteration's inner loops).
+struct Checker {
+  int state_dim = 0;
+  bool python_constraints = false;
+  std::shared_ptr<const void> keep_alive;  // the world (the checker refers to it)
+  std::shared_ptr<const void> typed;
+  std::type_index typed_type = typeid(void);
+  std::function<bool(const Eigen::VectorXd&)> is_valid;
+  std::function<bool(const Eigen::VectorXd&)> satisfies_constraints;
+  std::function<double(const Eigen::VectorXd&)> clearance;
+  std::function<bool(const Eigen::VectorXd&, const Eigen::VectorXd&)> segment_valid;
+  std::function<collision::TrajectoryValidity(const Eigen::VectorXd&, const Eigen::MatrixXd&)> trajectory_valid;
+};
+
 /// The Python `Robot` (bind_collision.cpp): planar bodies placed by the kinematics, or a rigid
 /// body in space.
 struct Robot {
@@ -165,5 +198,6 @@ void bind_curves(py::module_& curves);
 void bind_collision(py::module_& m);
 void bind_planners(py::module_& m);
 void bind_lattice(py::module_& lattice);
+void bind_feedback(py::module_& feedback);
 
 }  // namespace kinoplan::python

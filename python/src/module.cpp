@@ -19,4 +19,6 @@ PYBIND11_MODULE(_core, m) {
   kinoplan::python::bind_planners(m);
   auto lattice = m.def_submodule("lattice", "Motion-primitive sets for (x, y, theta) lattices (Section 14.2.3).");
   kinoplan::python::bind_lattice(lattice);
+  auto feedback = m.def_submodule("feedback", "Feedback planning by value iteration with interpolation (Section 14.5).");
+  kinoplan::python::bind_feedback(feedback);
 }

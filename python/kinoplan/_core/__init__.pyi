@@ -2,6 +2,7 @@
 
 from . import curves as curves
 from . import lattice as lattice
+from . import feedback as feedback
 from . import games as games
 from . import systems as systems
 

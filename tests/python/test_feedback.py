@@ -1,0 +1,169 @@
+"""kp.feedback: value iteration with interpolation (Section 14.5) from Python. The double
+integrator's cost-to-go is compared with the bang-bang minimum time computed here independently
+(Example 15.4), rollouts are re-simulated with kp.simulate and re-checked with the scenario's
+checker, and bad input raises ValueError/TypeError."""
+
+import math
+
+import numpy as np
+import pytest
+
+import kinoplan as kp
+
+HALF = 0.05  # half-width of the double integrator's goal box
+
+
+def two_point_time(q0, v0, q1, v1):
+    """Minimum time of q'' = u, |u| <= 1 from (q0, v0) to (q1, v1): one switch, the faster of
+    accelerate-then-brake and brake-then-accelerate that is feasible."""
+    best = math.inf
+    dq, mean = q1 - q0, 0.5 * (v0 * v0 + v1 * v1)
+    if dq + mean >= 0:
+        peak = math.sqrt(dq + mean)
+        if peak >= max(v0, v1) - 1e-12:
+            best = min(best, 2 * peak - v0 - v1)
+    if -dq + mean >= 0:
+        low = -math.sqrt(-dq + mean)
+        if low <= min(v0, v1) + 1e-12:
+            best = min(best, v0 + v1 - 2 * low)
+    return best
+
+
+def time_to_box(q, v, samples=801):
+    """Minimum time into the box |q|, |v| <= HALF: the least two-point time to its boundary,
+    sampled finely (the entry point is on the boundary)."""
+    if abs(q) <= HALF and abs(v) <= HALF:
+        return 0.0
+    s = np.linspace(-HALF, HALF, samples)
+    edges = [(x, y) for x in s for y in (-HALF, HALF)] + [(x, y) for y in s for x in (-HALF, HALF)]
+    return min(two_point_time(q, v, a, b) for a, b in edges)
+
+
+def double_integrator(n=81, **kwargs):
+    di = kp.systems.Integrators(order=2, dim=1)
+    grid = kp.feedback.Grid([-2, -2], [2, 2], (n, n))
+    return kp.feedback.ValueIteration(di, grid, actions=[[-1.0], [0.0], [1.0]], dt=4.0 / (n - 1),
+                                      goal={"center": [0, 0], "tolerance": [HALF, HALF]}, **kwargs)
+
+
+def test_grid_layout_and_axes():
+    grid = kp.feedback.Grid([0, 0, -math.pi], [1, 2, math.pi], (3, 5, 8), periodic=[False, False, True])
+    assert grid.shape == (3, 5, 8) and grid.size == 120 and grid.dim == 3
+    np.testing.assert_allclose(grid.axis(1), np.linspace(0, 2, 5))
+    np.testing.assert_allclose(grid.axis(2), -math.pi + np.arange(8) * math.pi / 4)  # no duplicate endpoint
+    points = grid.points()
+    assert points.shape == (120, 3)
+    np.testing.assert_allclose(points[8 * 5 + 8 + 3], [0.5, 0.5, -math.pi + 3 * math.pi / 4])  # row-major
+
+
+def test_double_integrator_cost_to_go_against_bang_bang():
+    vi = double_integrator(81)
+    stats = vi.solve(tol=1e-9)
+    assert stats["converged"] and stats["finite"] > 0
+    g = vi.cost_to_go
+    assert g.shape == (81, 81)
+    axis = vi.grid.axis(0)
+    errors = []
+    for i in range(20, 61, 4):  # q in [-1, 1]
+        for j in range(20, 61, 4):  # v in [-1, 1]
+            errors.append(abs(g[i, j] - time_to_box(axis[i], axis[j])))
+    # Measured in C++ (test_value_iteration.cpp) over all of [-1, 1]^2: max 0.31, mean 0.16.
+    assert max(errors) < 0.32
+    assert np.mean(errors) < 0.2
+    # Goal points cost nothing; the interpolated value agrees with the grid at grid points.
+    assert g[40, 40] == 0.0
+    assert vi.value([axis[52], axis[36]]) == pytest.approx(g[52, 36], rel=1e-9)
+
+
+def test_dijkstra_equals_sweep_and_rollouts_reach_the_goal():
+    vi = double_integrator(81)
+    vi.solve(method="sweep", tol=1e-9)
+    swept = vi.cost_to_go.copy()
+    stats = vi.solve(method="dijkstra", tol=1e-9)
+    assert stats["max_pops"] == 1 and stats["pops"] > 1000
+    finite = np.isfinite(swept)
+    assert np.array_equal(finite, np.isfinite(vi.cost_to_go))
+    np.testing.assert_allclose(vi.cost_to_go[finite], swept[finite], rtol=1e-6, atol=1e-6)
+    for x0 in ([1.0, 0.0], [-0.6, 0.8]):
+        run = vi.rollout(x0, max_time=10.0)
+        assert run.reached and run.collision_free, run.message
+        assert abs(run.final_state[0]) <= HALF and abs(run.final_state[1]) <= HALF
+        # The rollout's controls re-simulated independently end in the same state.
+        again = kp.simulate(vi.system, x0, run.controls, integrator="rk4", step=vi.dt / 8)
+        np.testing.assert_allclose(again.final_state, run.final_state, atol=1e-9)
+        assert run.time >= time_to_box(*x0) - 1e-9
+        assert run.time <= time_to_box(*x0) + 0.5
+    assert vi.policy([0.0, 0.0]).terminate
+    choice = vi.policy([1.0, 0.0])
+    assert choice.defined and choice.u[0] == -1.0  # brake first: the switching curve is to the left
+    small, large = vi.level_set(0.5), vi.level_set(1.5)
+    assert small.sum() < large.sum() and not np.any(small & ~large)
+
+
+def test_dubins_car_in_a_scenario_world_reaches_the_goal():
+    scenario = kp.scenarios.get("bug_trap")
+    checker = scenario.checker()
+    lo, hi = np.asarray(scenario.bounds[0], dtype=float), np.asarray(scenario.bounds[1], dtype=float)
+    grid = kp.feedback.Grid([lo[0], lo[1], -math.pi], [hi[0], hi[1], math.pi], (41, 41, 36),
+                            periodic=[False, False, True])
+    vi = kp.feedback.ValueIteration(scenario.system, grid, dt=0.5, goal=scenario.goal, checker=checker)
+    seen = []
+    stats = vi.solve(progress=lambda p: seen.append(p["phase"]))
+    assert stats["converged"]
+    assert "sweep" in seen
+    start = np.asarray(scenario.start, dtype=float)
+    assert math.isfinite(vi.value(start))
+    run = vi.rollout(start, max_time=200.0)
+    assert run.reached, run.message
+    assert checker.trajectory_valid(run)
+    assert scenario.goal.contains(run.final_state)
+
+
+def test_plot_value_function(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    vi = double_integrator(41)
+    vi.solve()
+    ax = kp.plot.value_function(vi)
+    path = tmp_path / "g.png"
+    ax.figure.savefig(path)
+    assert path.stat().st_size > 1000
+
+
+def test_bad_input():
+    di = kp.systems.Integrators(order=2, dim=1)
+    with pytest.raises(ValueError, match="at least 2 points"):
+        kp.feedback.Grid([-1, -1], [1, 1], (1, 5))
+    with pytest.raises(ValueError, match="lower must be finite"):
+        kp.feedback.Grid([math.nan, -1], [1, 1], (3, 3))
+    with pytest.raises(ValueError, match="lower must be below upper"):
+        kp.feedback.Grid([1, -1], [-1, 1], (3, 3))
+    grid = kp.feedback.Grid([-1, -1], [1, 1], (5, 5))
+    goal = {"center": [0, 0], "radius": 0.1}
+    for dt in (0.0, -1.0, math.nan):
+        with pytest.raises(ValueError, match="dt must be positive"):
+            kp.feedback.ValueIteration(di, grid, actions=[[1.0]], dt=dt, goal=goal)
+    with pytest.raises(ValueError, match="outside the grid"):
+        kp.feedback.ValueIteration(di, grid, actions=[[1.0]], dt=0.1, goal={"center": [5, 0], "radius": 0.1})
+    with pytest.raises(ValueError, match="U_d is empty"):
+        kp.feedback.ValueIteration(di, grid, actions=[], dt=0.1, goal=goal)
+    with pytest.raises(ValueError, match="outside the action set"):
+        kp.feedback.ValueIteration(di, grid, actions=[[3.0]], dt=0.1, goal=goal)
+    with pytest.raises(ValueError, match="3 axes but the state has dimension 2"):
+        kp.feedback.ValueIteration(di, kp.feedback.Grid([0, 0, 0], [1, 1, 1], (2, 2, 2)), dt=0.1, goal=goal)
+    with pytest.raises(ValueError, match="interpolation"):
+        kp.feedback.ValueIteration(di, grid, dt=0.1, goal=goal, interpolation="cubic")
+    with pytest.raises(TypeError, match="system must be"):
+        kp.feedback.ValueIteration(kp.systems.TwoLinkArm(), grid, dt=0.1, goal=kp.Goal([0, 0], radius=0.1))
+    with pytest.raises(TypeError, match="goal must be"):
+        kp.feedback.ValueIteration(di, grid, dt=0.1, goal=[0, 0])
+    vi = kp.feedback.ValueIteration(di, grid, dt=0.1, goal=goal)
+    with pytest.raises(ValueError, match="method"):
+        vi.solve(method="astar")
+    with pytest.raises(ValueError, match="tolerance must be positive"):
+        vi.solve(tol=0.0)
+    with pytest.raises(ValueError, match="x has dimension 3"):
+        vi.value([0.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match="max_time must be positive"):
+        vi.rollout([0.5, 0.0], max_time=-1.0)
