@@ -123,23 +123,9 @@ struct TypedValueIteration final : AnyValueIteration {
   RolloutResult rollout(const Eigen::VectorXd& x0, double max_time) const override {
     const auto r = vi.rollout(state(x0, "ValueIteration.rollout"), max_time);
     RolloutResult out;
-    const auto& tr = r.trajectory;
     const int n = vi.system().state_dim(), m = vi.system().action_dim();
-    const auto rows = static_cast<Eigen::Index>(tr.size());
-    out.trajectory = {Eigen::VectorXd(rows), Eigen::MatrixXd(rows, n), Eigen::MatrixXd(rows, m)};
-    for (Eigen::Index k = 0; k < rows; ++k) {
-      const auto i = static_cast<std::size_t>(k);
-      out.trajectory.t(k) = tr.times()[i];
-      out.trajectory.x.row(k) = tr.states()[i].transpose();
-      out.trajectory.u.row(k) = tr.actions()[i].transpose();
-    }
-    const auto& segments = r.controls.segments();
-    out.control_actions.resize(static_cast<Eigen::Index>(segments.size()), m);
-    out.control_durations.resize(static_cast<Eigen::Index>(segments.size()));
-    for (std::size_t k = 0; k < segments.size(); ++k) {
-      out.control_actions.row(static_cast<Eigen::Index>(k)) = segments[k].action.transpose();
-      out.control_durations(static_cast<Eigen::Index>(k)) = segments[k].duration;
-    }
+    out.trajectory = trajectory_arrays(r.trajectory, n, m);
+    control_arrays(r.controls, m, out.control_actions, out.control_durations);
     out.reached = r.reached;
     out.collision_free = r.collision_free;
     out.time = r.time;

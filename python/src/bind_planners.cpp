@@ -39,13 +39,6 @@ struct PlanArrays {
   Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1> tree_swath_begin;
 };
 
-template <class Vectors>
-Eigen::MatrixXd rows_of(const Vectors& vectors, int dim) {
-  Eigen::MatrixXd out(static_cast<Eigen::Index>(vectors.size()), dim);
-  for (std::size_t k = 0; k < vectors.size(); ++k) out.row(static_cast<Eigen::Index>(k)) = vectors[k].transpose();
-  return out;
-}
-
 template <class S>
 PlanArrays to_arrays(const S& sys, const planners::PlanResult<S>& r) {
   PlanArrays out;
@@ -56,17 +49,8 @@ PlanArrays to_arrays(const S& sys, const planners::PlanResult<S>& r) {
   out.time = r.time;
   out.goal_distance = r.goal_distance;
   out.message = r.message;
-  const auto& segments = r.controls.segments();
-  out.control_actions.resize(static_cast<Eigen::Index>(segments.size()), m);
-  out.control_durations.resize(static_cast<Eigen::Index>(segments.size()));
-  for (std::size_t k = 0; k < segments.size(); ++k) {
-    out.control_actions.row(static_cast<Eigen::Index>(k)) = segments[k].action.transpose();
-    out.control_durations(static_cast<Eigen::Index>(k)) = segments[k].duration;
-  }
-  const auto& tr = r.trajectory;
-  out.trajectory.t = Eigen::Map<const Eigen::VectorXd>(tr.times().data(), static_cast<Eigen::Index>(tr.size()));
-  out.trajectory.x = rows_of(tr.states(), n);
-  out.trajectory.u = rows_of(tr.actions(), m);
+  control_arrays(r.controls, m, out.control_actions, out.control_durations);
+  out.trajectory = trajectory_arrays(r.trajectory, n, m);
   out.stats = r.stats;
   out.solutions.resize(static_cast<Eigen::Index>(r.solutions.size()), 2);
   for (std::size_t k = 0; k < r.solutions.size(); ++k)

@@ -34,6 +34,33 @@ struct SimulationArrays {
   Eigen::MatrixXd u;
 };
 
+/// Rows of a matrix from a list of vectors of dimension `dim`.
+template <class Vectors>
+Eigen::MatrixXd rows_of(const Vectors& vectors, int dim) {
+  Eigen::MatrixXd out(static_cast<Eigen::Index>(vectors.size()), dim);
+  for (std::size_t k = 0; k < vectors.size(); ++k) out.row(static_cast<Eigen::Index>(k)) = vectors[k].transpose();
+  return out;
+}
+
+/// A state trajectory as NumPy-ready arrays (states of dimension n, actions of dimension m).
+template <class Trajectory>
+SimulationArrays trajectory_arrays(const Trajectory& trajectory, int n, int m) {
+  return {Eigen::Map<const Eigen::VectorXd>(trajectory.times().data(), static_cast<Eigen::Index>(trajectory.size())),
+          rows_of(trajectory.states(), n), rows_of(trajectory.actions(), m)};
+}
+
+/// An action trajectory as (k, m) actions and (k,) durations.
+template <class Controls>
+void control_arrays(const Controls& controls, int m, Eigen::MatrixXd& actions, Eigen::VectorXd& durations) {
+  const auto& segments = controls.segments();
+  actions.resize(static_cast<Eigen::Index>(segments.size()), m);
+  durations.resize(static_cast<Eigen::Index>(segments.size()));
+  for (std::size_t k = 0; k < segments.size(); ++k) {
+    actions.row(static_cast<Eigen::Index>(k)) = segments[k].action.transpose();
+    durations(static_cast<Eigen::Index>(k)) = segments[k].duration;
+  }
+}
+
 template <System S>
 SimulationArrays simulate_arrays(const S& sys, const Eigen::VectorXd& x0, const Eigen::MatrixXd& controls,
                                  const Eigen::VectorXd& durations, const std::string& integrator, double step,
@@ -60,16 +87,7 @@ SimulationArrays simulate_arrays(const S& sys, const Eigen::VectorXd& x0, const 
     py::gil_scoped_release release;
     trajectory = simulate_named(sys, x, actions, integrator, step, reverse, rtol, atol);
   }
-  SimulationArrays out{Eigen::VectorXd(static_cast<Eigen::Index>(trajectory.size())),
-                       Eigen::MatrixXd(static_cast<Eigen::Index>(trajectory.size()), sys.state_dim()),
-                       Eigen::MatrixXd(static_cast<Eigen::Index>(trajectory.size()), sys.action_dim())};
-  for (std::size_t k = 0; k < trajectory.size(); ++k) {
-    const auto row = static_cast<Eigen::Index>(k);
-    out.t(row) = trajectory.times()[k];
-    out.x.row(row) = trajectory.states()[k].transpose();
-    out.u.row(row) = trajectory.actions()[k].transpose();
-  }
-  return out;
+  return trajectory_arrays(trajectory, sys.state_dim(), sys.action_dim());
 }
 
 /// x and u converted to the system's types, with their dimensions and finiteness checked; the
